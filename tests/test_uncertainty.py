@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import stats
 from typer.testing import CliRunner
 
@@ -287,3 +289,136 @@ def test_cli_monte_carlo_json_and_plots(tmp_path):
     names = sorted(p.name for p in (tmp_path / "fig").glob("*.png"))
     assert "mc-rear.closing_speed.png" in names and "tornado-rear.closing_speed.png" in names
     assert "Monte Carlo: 5000 samples" in res.output
+
+
+# --- exact statistics without keeping the samples -----------------------------------------
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(65_536, 140_000),
+    shape=st.sampled_from(["normal", "sorted", "ties", "constant", "heavy"]),
+    seed=st.integers(0, 2**16),
+)
+def test_fast_percentiles_equal_numpys_bit_for_bit(n, shape, seed):
+    from crashrecon.uncertainty import percentiles
+
+    rng = np.random.default_rng(seed)
+    a = {
+        "normal": lambda: rng.normal(3.0, 2.0, n),
+        "sorted": lambda: np.sort(rng.normal(0.0, 1.0, n)),  # misleads the subsample
+        "ties": lambda: np.round(rng.normal(0.0, 2.0, n)),
+        "constant": lambda: np.full(n, 7.25),
+        "heavy": lambda: rng.standard_cauchy(n),
+    }[shape]()
+    q = [5, 50, 95, 0, 100, 12.5]
+    assert np.array_equal(percentiles(a, q), np.percentile(a, q))
+
+
+def _stream_of(pieces, kind="speed"):
+    from crashrecon.uncertainty import _Stream
+
+    s = _Stream(kind)
+    for p in pieces:
+        s.add(p)
+    return s
+
+
+def test_streamed_statistics_equal_those_of_all_samples():
+    rng = np.random.default_rng(4)
+    a = rng.lognormal(2.0, 0.5, 300_001) + 1e6  # a large mean must not cancel the spread
+    a[[5, 77, 100_000]] = [np.nan, np.inf, -np.inf]
+    s = _stream_of(np.array_split(a, 7)).stats("x")
+    ok = a[np.isfinite(a)]
+    assert s.n_valid == ok.size
+    assert [s.p5, s.p50, s.p95] == list(np.percentile(ok, [5, 50, 95]))  # exact
+    assert s.mean == pytest.approx(ok.mean(), rel=1e-14)
+    assert s.sd == pytest.approx(ok.std(ddof=1), rel=1e-9)
+    assert _stream_of(np.array_split(a, 7)).nonfinite == 3
+
+
+def test_a_misleading_first_piece_is_detected_not_hidden():
+    from crashrecon.uncertainty import _WindowMissError
+
+    # not independent draws: the first piece lies far below the rest
+    pieces = [np.linspace(0, 1, 50_000), np.linspace(10, 11, 50_000)]
+    with pytest.raises(_WindowMissError):
+        _stream_of(pieces).stats("x")
+
+
+def test_statistics_do_not_depend_on_which_samples_are_kept(monkeypatch):
+    import crashrecon.uncertainty as unc
+
+    case = _case(k="{uniform: {low: 0.1, high: 0.3}}")
+    listed = run_monte_carlo(case, 60_000, seed=3, chunk_size=7_000, keep_samples="listed")
+    kept = run_monte_carlo(case, 60_000, seed=3, chunk_size=7_000, keep_samples="all")
+    assert listed.stats == kept.stats
+    u = kept.samples_of("rear.common_velocity")
+    st_u = next(s for s in kept.stats if s.path == "rear.common_velocity")
+    assert [st_u.p5, st_u.p50, st_u.p95] == list(np.percentile(u, [5, 50, 95]))
+    with pytest.raises(CaseFileError, match="samples were not kept"):
+        listed.samples_of("rear.common_velocity")
+    # brackets too narrow to hold the percentiles: the run repeats keeping every
+    # sample and gives the same numbers
+    monkeypatch.setattr(unc, "WINDOW_SIGMAS", 0.0)
+    narrow = run_monte_carlo(case, 60_000, seed=3, chunk_size=7_000, keep_samples="listed")
+    assert narrow.stats == kept.stats
+
+
+def test_a_check_failing_in_one_chunk_fails_the_run():
+    from dataclasses import dataclass
+
+    from crashrecon.output import AnalysisOutput, Check, Value
+    from crashrecon.uncertainty import _Tracker
+
+    @dataclass(frozen=True)
+    class R:
+        x: np.ndarray
+
+    def piece(x, passed):
+        return AnalysisOutput(
+            name="a",
+            type="t",
+            title="t",
+            result=R(x),
+            checks=(Check("c", passed, Value(x, "speed")),),
+            warnings=(f"w{passed}",),
+        )
+
+    tr = _Tracker("a", 30, "all", set())
+    tr.add(1, 10, [(np.arange(10), piece(np.full(10, 2.0), False))])
+    tr.add(0, 0, [(np.arange(10), piece(np.full(10, 1.0), True))])
+    out, _ = tr.finish()
+    assert out.checks[0].passed is False
+    assert out.warnings == ("wFalse", "wTrue")
+    # kept samples come in chunk order, whatever order the chunks finished in
+    assert np.array_equal(out.result.x, np.r_[np.full(10, 1.0), np.full(10, 2.0)])
+    assert out.checks[0].measured.si.mean == pytest.approx(1.5)
+
+
+@pytest.mark.parametrize(
+    ("spec", "kind"),
+    [
+        ({"normal": {"mean": "1 m", "sd": "2 m"}}, "length"),
+        ({"uniform": {"low": "1 m", "high": "2 m"}}, "length"),
+        ({"triangular": {"low": 0.1, "mode": 0.2, "high": 0.5}}, "dimensionless"),
+        ({"lognormal": {"median": "2 m", "sd_log": 0.3}}, "length"),
+        (
+            {"truncated_normal": {"mean": "1 m", "sd": "1 m", "low": "0 m", "high": "3 m"}},
+            "length",
+        ),
+    ],
+)
+def test_native_sampling_has_the_stated_distribution(spec, kind):
+    from crashrecon.distributions import parse_distribution
+
+    d = parse_distribution(spec, kind)
+    x = d.sample(np.random.default_rng(12), 200_000)
+    # Kolmogorov–Smirnov at the 0.1 % level (fixed seed: deterministic)
+    assert stats.kstest(x, d.frozen().cdf).statistic < 1.95 / math.sqrt(x.size)
+
+
+def test_unknown_output_paths_fail_before_the_run():
+    extra = "outputs: [nope.closing_speed]"
+    with pytest.raises(CaseFileError, match="no analysis named 'nope'"):
+        run_monte_carlo(_case(extra=extra), 1_000_000, seed=1)

@@ -133,7 +133,8 @@ def print_outputs(outputs, units: str, console: Console) -> None:
             console.print(f"[bold]{table.title}[/]")
             rt = RichTable(show_edge=False, header_style="bold")
             for i, col in enumerate(table.columns):
-                rt.add_column(col, justify="left" if i == 0 else "right")
+                # labels wrap rather than being cut: a Monte-Carlo path must stay readable
+                rt.add_column(col, justify="left" if i == 0 else "right", overflow="fold")
             for row in table.rows:
                 rt.add_row(*(format_cell(c, units) for c in row))
             console.print(rt)

@@ -28,6 +28,10 @@ def format_cell(cell: Any, units: str, digits: int = 4) -> str:
     if isinstance(cell, (int, np.integer)):
         return str(int(cell))
     if isinstance(cell, Value):
+        if cell.kind == "flag":
+            return _format_flag(cell.si)
+        if _is_summary(cell.si):
+            return _format_summary(cell.si, cell.kind, units, digits)
         if cell.is_array and cell.kind == "angle":
             from crashrecon.uncertainty import circular_spread
 
@@ -57,6 +61,34 @@ def format_cell(cell: Any, units: str, digits: int = 4) -> str:
     if isinstance(cell, float):
         return _num(cell, digits)
     return str(cell)
+
+
+def _format_flag(si: Any) -> str:
+    if _is_summary(si):
+        share = si.mean
+    elif np.ndim(si) == 0:
+        return "yes" if bool(si) else "no"
+    else:
+        share = float(np.mean(np.asarray(si, dtype=bool)))
+    return f"yes in {share:.1%} of the draws"
+
+
+def _is_summary(x: Any) -> bool:
+    """A Monte-Carlo statistics record (:class:`crashrecon.uncertainty.OutputStats`)."""
+    return all(hasattr(x, a) for a in ("mean", "sd", "p5", "p95", "n_valid"))
+
+
+def _format_summary(st: Any, kind: str, units: str, digits: int) -> str:
+    """mean ± sd [5 % … 95 %] of a Monte-Carlo output in ``units``, as for an array cell."""
+    if st.n_valid == 0:
+        return "no valid sample"
+    f = from_si(1.0, kind, units)  # display units are factors of SI (no offsets)
+    mean, sd, p5, p95 = (
+        _num(x * f, d) for x, d in ((st.mean, digits), (st.sd, 2), (st.p5, 3), (st.p95, 3))
+    )
+    if kind == "angle":
+        return f"{mean} ± {sd}° [{p5} … {p95}]"
+    return f"{mean} ± {sd} {display_unit(kind, units)} [{p5} … {p95}]".replace(" ]", "]")
 
 
 def format_check(check: Check, units: str) -> tuple[str, str, str]:

@@ -109,8 +109,18 @@ class Distribution:
         return self.ppf(u)
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` independent draws."""
-        return self.ppf(rng.random(n))
+        """``n`` independent draws with NumPy's own samplers (several times faster than
+        the copula's ``from_standard_normal``; the truncated normal by its quantile function)."""
+        p = self.p
+        if self.family == "normal":
+            return rng.normal(p["mean"], p["sd"], n)
+        if self.family == "uniform":
+            return rng.uniform(p["low"], p["high"], n)
+        if self.family == "triangular":
+            return rng.triangular(p["low"], p["mode"], p["high"], n)
+        if self.family == "lognormal":
+            return rng.lognormal(np.log(p["median"]), p["sd_log"], n)
+        return self.ppf(np.clip(rng.random(n), 1e-15, 1 - 1e-15))
 
     def support(self) -> tuple[float, float]:
         return tuple(float(x) for x in self.frozen().support())  # type: ignore[return-value]

@@ -82,10 +82,16 @@ class Check:
     def relative_difference(self) -> float | None:
         if self.measured is None or self.expected is None:
             return None
-        e = float(np.mean(self.expected.si))
+        e = _mean(self.expected.si)
         if e == 0:
             return None
-        return (float(np.mean(self.measured.si)) - e) / abs(e)
+        return (_mean(self.measured.si) - e) / abs(e)
+
+
+def _mean(si: Any) -> float:
+    # a Monte-Carlo check carries the statistics of its sides, not their samples
+    mean = getattr(si, "mean", None)
+    return float(mean) if isinstance(mean, float) else float(np.mean(si))
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,7 @@ __all__ = [
     "MonteCarloResult",
     "OutputStats",
     "Sensitivity",
+    "percentiles",
     "run_monte_carlo",
     "sample_inputs",
     "sensitivity_oat",
@@ -80,16 +81,28 @@ def _cholesky(r: np.ndarray) -> np.ndarray:
 
 
 def sample_inputs(case: Case, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
-    """Draw ``n`` samples of every uncertain input (SI), correlated by a Gaussian copula."""
+    """Draw ``n`` samples of every uncertain input (SI).
+
+    Inputs named in ``correlations:`` are coupled by a Gaussian copula
+    (standard normals times the Cholesky factor, mapped through each
+    marginal's quantile function); the others are drawn independently with
+    NumPy's own samplers, which is several times faster for 10⁶ samples.
+    """
     dists = uncertain_inputs(case)
     paths = list(dists)
     if not paths:
         return {}
-    r = correlation_matrix(case, paths)
-    z = rng.standard_normal((n, len(paths)))
-    if not np.array_equal(r, np.eye(len(paths))):
-        z = z @ _cholesky(r).T
-    return {p: dists[p].from_standard_normal(z[:, j]) for j, p in enumerate(paths)}
+    coupled = [p for p in paths if any(p in c.inputs for c in case.correlations)]
+    out: dict[str, np.ndarray] = {}
+    if coupled:
+        r = correlation_matrix(case, coupled)
+        # rows are inputs so that each marginal transforms a contiguous array
+        z = _cholesky(r) @ rng.standard_normal((len(coupled), n))
+        out.update({p: dists[p].from_standard_normal(z[j]) for j, p in enumerate(coupled)})
+    for p in paths:
+        if p not in out:
+            out[p] = dists[p].sample(rng, n)
+    return {p: out[p] for p in paths}
 
 
 def substitute(case: Case, values: dict[str, Any]) -> Case:
@@ -171,50 +184,381 @@ def _run_vectorised(
     return [], reasons
 
 
-def _concat(parts: list[Any], lengths: list[int], _memo: dict | None = None) -> Any:
-    """Concatenate per-chunk objects: arrays whose first axis is the sample axis are joined.
+#: Samples of every output are kept while they take at most this many bytes
+#: (``keep_samples="auto"``); beyond, only those of the outputs a case names.
+KEEP_BUDGET = 64 * 2**20
 
-    The same array often stands in a result field, a table cell and a check:
-    it is joined once (memoised by identity), which keeps both the time and the
-    memory of a 10⁶-sample run to one copy of each output.
+#: Half-width of a percentile's bracket, in binomial standard deviations of
+#: the rank estimated from the first piece of samples (see :class:`_Stream`).
+WINDOW_SIGMAS = 8.0
+
+_QUANTILES = (0.05, 0.5, 0.95)
+_BLOCK = 32_768
+
+
+class _WindowMissError(Exception):
+    """A percentile fell outside the bracket chosen from the first samples."""
+
+
+class _Stream:
+    """Exact statistics of one output, accumulated piece by piece without its samples.
+
+    Mean and standard deviation from sums about a shift (the first piece's
+    median), so a large mean does not cancel the spread. Each percentile of
+    ``np.percentile``'s linear method is bracketed by a window of values chosen
+    from the first piece (±``WINDOW_SIGMAS`` binomial standard deviations of
+    the rank, ~2 % of the samples); later pieces add how many of their values
+    fall below each window and keep those inside it. At the end the counts
+    prove that the two order statistics each percentile needs lie inside
+    their window, and a selection among the kept values gives them exactly —
+    the same numbers as ``np.percentile`` on all samples. The samples of a
+    Monte-Carlo run are independent draws, so a miss is a < 1e-14 event; it is
+    detected, never papered over (:class:`_WindowMissError`). Angles are first
+    unwrapped by whole turns to within ±π of the first piece's circular mean,
+    so that 359° and 1° average to 0°, not 180°; their statistics are those of
+    the unwrapped angles.
     """
-    first = parts[0]
-    if len(parts) == 1:
-        return first
-    memo = {} if _memo is None else _memo
-    key = tuple(id(p) for p in parts)
-    if key in memo:
-        return memo[key][0]
-    out = _concat_new(parts, lengths, memo)
-    memo[key] = (out, parts)  # keep the parts alive so their ids stay unique
-    return out
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+        self.n = 0
+        self.nonfinite = 0
+        self.shift = 0.0
+        self.s1 = 0.0
+        self.s2 = 0.0
+        self.ref: float | None = None
+        self.windows: list[tuple[float, float]] | None = None
+        self.below = [0, 0, 0]
+        self.inside: list[list[np.ndarray]] = [[], [], []]
+
+    def add(self, values: np.ndarray) -> None:
+        a = np.asarray(values, dtype=float)
+        if self.windows is None:
+            self._start(a[np.isfinite(a)])
+        for start in range(0, a.size, _BLOCK):  # temporaries stay in the CPU cache
+            self._add_block(np.ascontiguousarray(a[start : start + _BLOCK]))
+
+    def _start(self, a: np.ndarray) -> None:
+        """Reference angle, shift and percentile windows from the first finite values."""
+        if a.size == 0:
+            return
+        if self.kind == "angle":
+            _, _, unwrapped = circular_spread(a)
+            self.ref = float(np.median(unwrapped))
+            a = self._unwrap(a)
+        sub = a if a.size <= 65_536 else a[:: a.size // 65_536]
+        m = sub.size
+        probs = []
+        for q in _QUANTILES:
+            half = WINDOW_SIGMAS * math.sqrt(q * (1 - q) / m) + WINDOW_SIGMAS / m
+            probs += [q - half, q + half]
+        ranks = [min(max(int(p * (m - 1)), 0), m - 1) for p in probs]
+        part = np.partition(sub, sorted({*ranks, (m - 1) // 2}))
+        self.shift = float(part[(m - 1) // 2])
+        windows = []
+        for j in range(3):
+            plo, phi = probs[2 * j], probs[2 * j + 1]
+            lo = -math.inf if plo <= 0 else float(part[ranks[2 * j]])
+            hi = math.inf if phi >= 1 else float(part[min(ranks[2 * j + 1] + 1, m - 1)])
+            windows.append((lo, hi))
+        self.windows = windows
+
+    def _unwrap(self, a: np.ndarray) -> np.ndarray:
+        """The angles shifted by whole turns into [ref − π, ref + π)."""
+        ref = self.ref
+        x = a - ref
+        out = np.abs(x) >= math.pi
+        if out.any():  # rare for concentrated angles: the remainder is slow
+            x[out] = np.remainder(x[out] + math.pi, 2 * math.pi) - math.pi
+        x += ref
+        return x
+
+    def _add_block(self, a: np.ndarray) -> None:
+        if self.windows is None:  # nothing finite seen yet, so nothing finite here
+            self.nonfinite += int(a.size)
+            return
+        x = self._unwrap(a) if self.kind == "angle" else a
+        d = x - self.shift
+        s1 = float(d.sum())
+        if not math.isfinite(s1):  # a finite sum means every value is finite
+            ok = np.isfinite(a)
+            self.nonfinite += int(a.size - np.count_nonzero(ok))
+            a, x, d = a[ok], x[ok], d[ok]
+            s1 = float(d.sum())
+            if a.size == 0:
+                return
+        self.s1 += s1
+        self.s2 += float(np.einsum("i,i->", d, d))  # np.dot would wake BLAS threads
+        self.n += int(a.size)
+        for j, (lo, hi) in enumerate(self.windows):
+            above = x >= lo
+            self.below[j] += int(x.size - np.count_nonzero(above))
+            above &= x <= hi
+            self.inside[j].append(x[above])
+
+    def stats(self, path: str, samples: np.ndarray | None = None) -> OutputStats:
+        """The statistics; ``samples`` (all of them, if kept) stand in for a missed window."""
+        n = self.n
+        if n == 0:
+            return OutputStats(
+                path, self.kind, 0, math.nan, math.nan, math.nan, math.nan, math.nan
+            )
+        pct = []
+        for j, q in enumerate(_QUANTILES):
+            virtual = (n - 1) * q  # numpy's virtual index for the linear method
+            k = math.floor(virtual)
+            k2 = min(k + 1, n - 1)
+            t = virtual - k
+            inside = np.concatenate(self.inside[j])
+            r, r2 = k - self.below[j], k2 - self.below[j]
+            if not (r >= 0 and r2 < inside.size):
+                if samples is None:
+                    raise _WindowMissError(path)
+                a = np.asarray(samples, dtype=float)
+                a = a[np.isfinite(a)]
+                pct = list(
+                    percentiles(self._unwrap(a) if self.kind == "angle" else a, [5, 50, 95])
+                )
+                break
+            part = np.partition(inside, (r, r2) if r2 != r else r)
+            x, y = float(part[r]), float(part[r2])
+            diff = y - x  # numpy's lerp, exact at both ends
+            pct.append(y - diff * (1.0 - t) if t >= 0.5 else x + diff * t)
+        mean = self.shift + self.s1 / n
+        var = (self.s2 - self.s1 * self.s1 / n) / (n - 1) if n > 1 else 0.0
+        sd = math.sqrt(max(var, 0.0))
+        return OutputStats(path, self.kind, n, mean, sd, pct[0], pct[1], pct[2])
+
+    @property
+    def varies(self) -> bool:
+        """Not one and the same value in every sample (or some not finite)."""
+        return self.nonfinite > 0 or self.s2 > 0
 
 
-def _concat_new(parts: list[Any], lengths: list[int], memo: dict) -> Any:
-    first = parts[0]
-    if isinstance(first, np.ndarray) and first.ndim >= 1:
-        if all(
-            isinstance(p, np.ndarray) and p.ndim >= 1 and p.shape[0] == n
-            for p, n in zip(parts, lengths, strict=True)
-        ):
-            return np.concatenate(parts, axis=0)
-        return first
-    if isinstance(first, Value):
-        return Value(_concat([p.si for p in parts], lengths, memo), first.kind)
-    if dataclasses.is_dataclass(first) and not isinstance(first, type):
-        updates = {}
-        for f in dataclasses.fields(first):
-            if not f.init:
-                continue
-            updates[f.name] = _concat([getattr(p, f.name) for p in parts], lengths, memo)
-        return dataclasses.replace(first, **updates)
-    if isinstance(first, dict):
-        return {k: _concat([p[k] for p in parts], lengths, memo) for k in first}
-    if isinstance(first, tuple):
-        return tuple(_concat([p[i] for p in parts], lengths, memo) for i in range(len(first)))
-    if isinstance(first, list):
-        return [_concat([p[i] for p in parts], lengths, memo) for i in range(len(first))]
-    return first
+def _is_per_sample(x: Any, n: int) -> bool:
+    return isinstance(x, np.ndarray) and x.ndim >= 1 and x.shape[0] == n
+
+
+def _walk_arrays(obj: Any, prefix: str, found: dict[int, tuple[np.ndarray, str]], n: int):
+    """Per-sample arrays in an output's result tree, with their first path."""
+    if isinstance(obj, np.ndarray):
+        if _is_per_sample(obj, n):
+            found.setdefault(id(obj), (obj, prefix))
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            _walk_arrays(getattr(obj, f.name), f"{prefix}.{f.name}", found, n)
+    elif isinstance(obj, dict):
+        for k, v in obj.items():
+            _walk_arrays(v, f"{prefix}.{k}", found, n)
+    elif isinstance(obj, (tuple, list)):
+        for i, v in enumerate(obj):
+            _walk_arrays(v, f"{prefix}.{i}", found, n)
+
+
+def _pairs(tmpl: Any, piece: Any, n_tmpl: int, n: int, out: list[tuple[int, Any]], where: str):
+    """(id of the template's per-sample array, the piece's array) for every such array."""
+    if isinstance(tmpl, np.ndarray):
+        if _is_per_sample(tmpl, n_tmpl):
+            if not _is_per_sample(piece, n):
+                if np.ndim(piece) == 0 or np.shape(piece) == tmpl.shape[1:]:
+                    piece = np.broadcast_to(piece, (n, *tmpl.shape[1:]))  # constant here
+                else:
+                    raise CrashReconError(f"{where}: changes shape between chunks")
+            out.append((id(tmpl), piece))
+        return
+    if isinstance(tmpl, (str, bytes, int, float, bool, type(None))):
+        return
+    if dataclasses.is_dataclass(tmpl) and not isinstance(tmpl, type):
+        for f in dataclasses.fields(tmpl):
+            if f.init:
+                _pairs(getattr(tmpl, f.name), getattr(piece, f.name), n_tmpl, n, out, where)
+    elif isinstance(tmpl, dict):
+        for k in tmpl:
+            _pairs(tmpl[k], piece[k], n_tmpl, n, out, where)
+    elif isinstance(tmpl, (tuple, list)):
+        for x, y in zip(tmpl, piece, strict=True):
+            _pairs(x, y, n_tmpl, n, out, where)
+
+
+def _all_passed(flags: Iterable[bool | None]) -> bool | None:
+    """A check over all chunks: failed if it failed in any, informative if informative."""
+    flags = list(flags)
+    if any(f is None for f in flags):
+        return None
+    return all(flags)
+
+
+class _Tracker:
+    """The valid samples of one analysis, reduced chunk by chunk as they arrive.
+
+    The first piece solved fixes the structure (result tree, tables, checks).
+    Every per-sample numeric 1-D array gets a :class:`_Stream` (exact
+    statistics, no samples kept); the arrays of the outputs to keep (all of
+    them while they fit in ``KEEP_BUDGET``, else those the case names) are
+    copied into one array for all samples at their chunk's offset. Each piece
+    is dropped once absorbed, so memory holds the kept samples and the chunks
+    in flight — not every output of every sample — and the result is in
+    chunk order whatever order the chunks finish in.
+    """
+
+    def __init__(self, name: str, capacity: int, keep: str, wanted: set[str]) -> None:
+        self.name = name
+        self.capacity = capacity
+        self.keep_mode = keep
+        self.wanted = wanted
+        self.template: AnalysisOutput | None = None
+        self.n_template = 0
+        self.paths: dict[int, str] = {}
+        self.kinds: dict[int, str] = {}
+        self.streams: dict[int, _Stream] = {}
+        self.slots: dict[int, np.ndarray] = {}
+        self.segments: dict[int, tuple[int, int]] = {}  # chunk -> (offset, count)
+        self.passed: list[list[bool | None]] = []
+        self.warnings: dict[str, None] = {}
+
+    def _setup(self, out: AnalysisOutput, n: int) -> None:
+        self.template, self.n_template = out, n
+        found: dict[int, tuple[np.ndarray, str]] = {}
+        _walk_arrays(out.result, self.name, found, n)
+        in_result = dict(found)
+        _walk_arrays((out.tables, out.checks), f"{self.name}:tables", found, n)
+        self.paths = {k: p for k, (_, p) in found.items()}
+        field_kinds = _field_kinds(out, self.name)
+        cell_kinds: dict[int, str] = {}
+        for table in out.tables:
+            for row in table.rows:
+                for cell in row:
+                    if isinstance(cell, Value) and isinstance(cell.si, np.ndarray):
+                        cell_kinds.setdefault(id(cell.si), cell.kind)
+        for check in out.checks:
+            for val in (check.measured, check.expected):
+                if val is not None and isinstance(val.si, np.ndarray):
+                    cell_kinds.setdefault(id(val.si), val.kind)
+        for k, (arr, path) in found.items():
+            kind = field_kinds.get(path) or cell_kinds.get(k, "si")
+            self.kinds[k] = kind
+            if arr.ndim == 1 and arr.dtype.kind in "fiub":
+                self.streams[k] = _Stream(kind)
+        per_sample_bytes = sum(a[0].nbytes // max(n, 1) for a in found.values())
+        keep_all = self.keep_mode == "all" or (
+            self.keep_mode == "auto" and per_sample_bytes * self.capacity <= KEEP_BUDGET
+        )
+        for k, (arr, path) in found.items():
+            if keep_all or (k in in_result and path in self.wanted):
+                self.slots[k] = np.empty((self.capacity, *arr.shape[1:]), dtype=arr.dtype)
+
+    def add(self, chunk: int, offset: int, pieces: list[tuple[np.ndarray, AnalysisOutput]]):
+        """Take the valid pieces of chunk ``chunk``, whose samples start at ``offset``."""
+        count = 0
+        for idx, out in pieces:
+            n = int(idx.size)
+            if self.template is None:
+                self._setup(out, n)
+            pairs: list[tuple[int, Any]] = []
+            _pairs(self.template.result, out.result, self.n_template, n, pairs, self.name)
+            _pairs(
+                (self.template.tables, self.template.checks),
+                (out.tables, out.checks),
+                self.n_template,
+                n,
+                pairs,
+                self.name,
+            )
+            seen: set[int] = set()
+            todo = []
+            for key, arr in pairs:
+                if key in seen:
+                    continue
+                seen.add(key)
+                slot = self.slots.get(key)
+                if slot is not None:
+                    slot[offset + count : offset + count + n] = arr
+                if key in self.streams:
+                    todo.append((self.streams[key], arr))
+            _feed(todo)
+            for i, check in enumerate(out.checks):
+                if i >= len(self.passed):
+                    self.passed.append([])
+                self.passed[i].append(check.passed)
+            self.warnings.update(dict.fromkeys(out.warnings))
+            count += n
+        self.segments[chunk] = (offset, count)
+
+    def _compact(self) -> int:
+        """Move the chunks' kept samples together, in chunk order; their number."""
+        dst = 0
+        for chunk in sorted(self.segments):
+            off, count = self.segments[chunk]
+            if off != dst:
+                for slot in self.slots.values():
+                    slot[dst : dst + count] = slot[off : off + count]
+            dst += count
+        return dst
+
+    def finish(self) -> tuple[AnalysisOutput | None, dict[int, OutputStats]]:
+        """The output over all valid samples and the statistics of its arrays.
+
+        Result fields hold their samples where kept, else their
+        :class:`OutputStats`; table and check cells hold the statistics."""
+        if self.template is None:
+            return None, {}
+        total = self._compact()
+        kept = {k: slot[:total] for k, slot in self.slots.items()}
+        summaries: dict[int, OutputStats] = {}
+        for k, stream in self.streams.items():
+            summaries[k] = stream.stats(self.paths[k], kept.get(k))
+        kept = {k: v for k, v in kept.items() if ":tables" not in self.paths[k]}
+
+        def rebuild(obj: Any, arrays: dict[int, Any], memo: dict[int, Any]) -> Any:
+            if isinstance(obj, np.ndarray):
+                if id(obj) in arrays:
+                    return arrays[id(obj)]
+                return None if _is_per_sample(obj, self.n_template) else obj
+            if isinstance(obj, (str, bytes, int, float, bool, type(None))):
+                return obj
+            if id(obj) in memo:
+                return memo[id(obj)]
+            if isinstance(obj, Value):
+                new: Any = Value(rebuild(obj.si, arrays, memo), obj.kind)
+            elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+                fields = dataclasses.fields(obj)
+                new = dataclasses.replace(
+                    obj,
+                    **{
+                        f.name: rebuild(getattr(obj, f.name), arrays, memo)
+                        for f in fields
+                        if f.init
+                    },
+                )
+            elif isinstance(obj, dict):
+                new = {k: rebuild(v, arrays, memo) for k, v in obj.items()}
+            elif isinstance(obj, tuple):
+                new = tuple(rebuild(v, arrays, memo) for v in obj)
+            elif isinstance(obj, list):
+                new = [rebuild(v, arrays, memo) for v in obj]
+            else:
+                new = obj
+            memo[id(obj)] = new
+            return new
+
+        tmpl = self.template
+        result = rebuild(tmpl.result, {**summaries, **kept}, {})
+        cells = rebuild((tmpl.tables, tmpl.checks), summaries, {})
+        tables, checks = cells
+        checks = tuple(
+            dataclasses.replace(c, passed=_all_passed(self.passed[i]))
+            for i, c in enumerate(checks)
+        )
+        out = dataclasses.replace(
+            tmpl, result=result, tables=tables, checks=checks, warnings=tuple(self.warnings)
+        )
+        return out, summaries
+
+
+def _feed(todo: list[tuple[_Stream, np.ndarray]]) -> None:
+    """Add each piece to its stream (threads do not pay: the blocks are GIL-bound)."""
+    for stream, arr in todo:
+        stream.add(arr)
 
 
 def _samplewise(value: Any, n: int) -> np.ndarray:
@@ -363,6 +707,8 @@ def _output_samples(outputs: list[AnalysisOutput], path: str) -> np.ndarray:
     for part in field_path.split(".") if field_path else []:
         if isinstance(value, dict) and part in value:
             value = value[part]
+        elif isinstance(value, (tuple, list)) and part.isdigit() and int(part) < len(value):
+            value = value[int(part)]
         elif hasattr(value, part):
             value = getattr(value, part)
         else:
@@ -374,25 +720,15 @@ def _output_samples(outputs: list[AnalysisOutput], path: str) -> np.ndarray:
             raise CaseFileError(
                 f"output {path!r}: {name} has no result {part!r}; it has: {', '.join(fields)}"
             )
+    if isinstance(value, OutputStats):
+        raise CaseFileError(
+            f"output {path!r}: its samples were not kept (only its statistics); name it under "
+            "outputs: in the case, or run with keep_samples='all'"
+        )
+    if value is None:
+        raise CaseFileError(f"output {path!r}: its samples were not kept")
     arr = np.asarray(value, dtype=float)
     return arr
-
-
-def _scalar_fields(obj: Any, prefix: str, n: int) -> Iterable[tuple[str, np.ndarray]]:
-    """Result fields holding one value per sample (1-D, length n) or a scalar."""
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        for f in dataclasses.fields(obj):
-            yield from _scalar_fields(getattr(obj, f.name), f"{prefix}.{f.name}", n)
-    elif isinstance(obj, dict):
-        for k, v in obj.items():
-            yield from _scalar_fields(v, f"{prefix}.{k}", n)
-    elif (
-        isinstance(obj, np.ndarray)
-        and obj.ndim == 1
-        and obj.shape[0] == n
-        and obj.dtype.kind in "fi"
-    ):
-        yield prefix, np.asarray(obj, dtype=float)
 
 
 def circular_spread(a: np.ndarray) -> tuple[float, float, np.ndarray]:
@@ -408,31 +744,75 @@ def circular_spread(a: np.ndarray) -> tuple[float, float, np.ndarray]:
     return mean + shift, sd, unwrapped + shift
 
 
-def _parallel_stats(jobs: list[tuple[np.ndarray, str, str]]) -> list[OutputStats]:
-    """:func:`_stats_of` for many outputs; percentiles are partitions that release the
-    GIL, so two threads use both cores."""
-    if len(jobs) < 4 or jobs[0][0].size < 100_000:
-        return [_stats_of(*j) for j in jobs]
-    from concurrent.futures import ThreadPoolExecutor
+def percentiles(a: np.ndarray, q: Sequence[float]) -> np.ndarray:
+    """``np.percentile(a, q)`` (linear interpolation) of a finite 1-D array, exactly,
+    about three times faster for large ``a``.
 
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        return list(pool.map(lambda j: _stats_of(*j), jobs))
+    Each pair of order statistics the interpolation needs is bracketed by a
+    window taken from a sorted subsample of ~8000 values, ±8 binomial standard
+    deviations of the rank wide; the elements below the window are counted and
+    only those inside it are selected. The counts prove that the wanted ranks
+    lie inside; where they do not (a subsample that misleads, as for sorted or
+    heavily tied data) the whole array is selected, as numpy does.
+    """
+    a = np.asarray(a, dtype=float)
+    qs = np.asarray(q, dtype=float) / 100.0
+    n = a.size
+    if n < 65_536:
+        return np.percentile(a, q)
+    virtual = (n - 1) * qs  # numpy's virtual index for method "linear", same rounding
+    below_idx = np.floor(virtual).astype(np.int64)
+    frac = virtual - below_idx
+    sub = np.sort(a[:: n // 8192])
+    m = sub.size
+    out = np.empty(qs.size)
+    for j, (k, t) in enumerate(zip(below_idx, frac, strict=True)):
+        k = int(min(max(k, 0), n - 1))
+        k2 = min(k + 1, n - 1)
+        p = k / (n - 1)
+        centre = p * (m - 1)
+        half = 8.0 * math.sqrt(m * p * (1.0 - p)) + 8.0
+        lo = sub[max(int(centre - half), 0)]
+        hi = sub[min(math.ceil(centre + half), m - 1)]
+        n_below = int(np.count_nonzero(a < lo))
+        inside = a[(a >= lo) & (a <= hi)]
+        r, r2 = k - n_below, k2 - n_below
+        if r >= 0 and r2 < inside.size:
+            part = np.partition(inside, (r, r2) if r2 != r else r)
+            x, y = part[r], part[r2]
+        else:
+            part = np.partition(a, (k, k2) if k2 != k else k)
+            x, y = part[k], part[k2]
+        # numpy's lerp, which is exact at both ends
+        diff = y - x
+        out[j] = y - diff * (1.0 - t) if t >= 0.5 else x + diff * t
+    return out
+
+
+def _mean_sd(a: np.ndarray, shift: float) -> tuple[float, float]:
+    """Mean and sample standard deviation; the sums are taken about ``shift`` (the
+    median) so that a large mean does not cancel the spread."""
+    n = a.size
+    d = a - shift
+    s1 = float(d.sum())
+    mean = shift + s1 / n
+    if n < 2:
+        return mean, 0.0
+    var = (float(np.einsum("i,i->", d, d)) - s1 * s1 / n) / (n - 1)
+    return mean, math.sqrt(max(var, 0.0))
 
 
 def _stats_of(arr: np.ndarray, path: str, kind: str) -> OutputStats:
     a = np.asarray(arr, dtype=float)
-    a = a[np.isfinite(a)]
+    if not math.isfinite(float(a.sum())):  # a finite sum means every value is finite
+        a = a[np.isfinite(a)]
     if a.size == 0:
         return OutputStats(path, kind, 0, math.nan, math.nan, math.nan, math.nan, math.nan)
-    if kind == "angle":
-        mean, sd, unwrapped = circular_spread(a)
-        p5, p50, p95 = np.percentile(unwrapped, [5, 50, 95])
-        return OutputStats(path, kind, int(a.size), mean, sd, float(p5), float(p50), float(p95))
-    p5, p50, p95 = np.percentile(a, [5, 50, 95])
-    sd = float(a.std(ddof=1)) if a.size > 1 else 0.0
-    return OutputStats(
-        path, kind, int(a.size), float(a.mean()), sd, float(p5), float(p50), float(p95)
-    )
+    if kind == "angle":  # unwrapped around the circular mean, as _Stream does
+        a = circular_spread(a)[2]
+    p5, p50, p95 = percentiles(a, [5, 50, 95])
+    mean, sd = _mean_sd(a, float(p50))
+    return OutputStats(path, kind, int(a.size), mean, sd, float(p5), float(p50), float(p95))
 
 
 # ---------------------------------------------------------------------------
@@ -440,7 +820,7 @@ def _stats_of(arr: np.ndarray, path: str, kind: str) -> OutputStats:
 
 
 def _chunk_job(case: Case, names: list[str], n: int, seed_seq: np.random.SeedSequence):
-    """One chunk: draw, run every analysis on arrays, return outputs and masks."""
+    """One chunk: draw, run every analysis on arrays; the valid pieces and masks."""
     values = sample_inputs(case, n, np.random.default_rng(seed_seq))
     results = {}
     for name in names:
@@ -448,12 +828,7 @@ def _chunk_job(case: Case, names: list[str], n: int, seed_seq: np.random.SeedSeq
         mask = np.zeros(n, dtype=bool)
         for idx, _ in pieces:
             mask[idx] = True
-        if pieces:
-            kinds = _field_kinds(pieces[0][1], name)
-            merged = _concat([o for _, o in pieces], [idx.size for idx, _ in pieces])
-        else:
-            kinds, merged = {}, None
-        results[name] = (merged, mask, reasons, kinds)
+        results[name] = (pieces, mask, reasons)
     return values, results
 
 
@@ -482,6 +857,9 @@ def _field_kinds(out: AnalysisOutput, name: str) -> dict[str, str]:
         elif isinstance(obj, dict):
             for k, v in obj.items():
                 walk(v, f"{prefix}.{k}")
+        elif isinstance(obj, (tuple, list)):
+            for i, v in enumerate(obj):
+                walk(v, f"{prefix}.{i}")
         elif isinstance(obj, np.ndarray) and id(obj) in by_id:
             kinds[prefix] = by_id[id(obj)]
 
@@ -500,6 +878,7 @@ def run_monte_carlo(
     progress: Callable[[int, int], None] | None = None,
     sensitivity: str | None = "oat",
     sobol_samples: int = 4096,
+    keep_samples: str = "auto",
 ) -> MonteCarloResult:
     """Monte-Carlo run of every analysis of ``case``.
 
@@ -520,6 +899,13 @@ def run_monte_carlo(
     sensitivity
         ``None``, ``"oat"`` (elasticities and tornado swings) or ``"sobol"``
         (also Sobol indices, with ``sobol_samples`` base samples).
+    keep_samples
+        Which outputs keep their samples (for histograms, probabilities,
+        :meth:`MonteCarloResult.samples_of`): ``"auto"`` (default) keeps every
+        output's while they take at most ``KEEP_BUDGET`` bytes, else only the
+        case's ``outputs:`` and ``probabilities:``; ``"all"``; or ``"listed"``
+        (only those). The statistics of every output are exact either way:
+        they are accumulated chunk by chunk.
 
     Ctrl-C (KeyboardInterrupt) stops after the chunks already done; the result
     says ``interrupted`` and covers ``samples_done`` samples.
@@ -543,10 +929,40 @@ def run_monte_carlo(
     if not dists:
         warnings.append("no input of this case is a distribution: every sample is the same")
     names = [a.name for a in case.analyses]
+    for path in (*case.outputs, *(q.output for q in case.probabilities)):
+        if path.partition(".")[0] not in names:
+            where = "outputs" if path in case.outputs else "probabilities"
+            raise CaseFileError(
+                f"output {path!r}: no analysis named {path.partition('.')[0]!r}; analyses: "
+                f"{', '.join(names)}",
+                location=where,
+            )
+    if keep_samples not in ("auto", "all", "listed"):
+        raise InputError("keep_samples", keep_samples, "'auto', 'all' or 'listed'")
+    wanted = {*case.outputs, *(q.output for q in case.probabilities)}
     n_chunks = math.ceil(samples / chunk_size)
     sizes = [min(chunk_size, samples - i * chunk_size) for i in range(n_chunks)]
     streams = np.random.SeedSequence(seed).spawn(n_chunks)
-    done: dict[int, Any] = {}
+    inputs_all = {p: np.empty(samples) for p in dists}
+    valid_all = {name: np.zeros(samples, dtype=bool) for name in names}
+    trackers = {name: _Tracker(name, samples, keep_samples, wanted) for name in names}
+    reasons_all: dict[str, Counter] = {name: Counter() for name in names}
+    done: list[int] = []
+
+    def absorb(i: int, job: tuple[dict[str, np.ndarray], dict[str, Any]]) -> None:
+        # each chunk is reduced into the run's statistics and kept arrays, then dropped
+        values, results = job
+        at = i * chunk_size
+        for p in dists:
+            inputs_all[p][at : at + sizes[i]] = values[p]
+        for name, (pieces, mask, reasons) in results.items():
+            valid_all[name][at : at + sizes[i]] = mask
+            reasons_all[name].update(reasons)
+            trackers[name].add(i, at, pieces)
+        done.append(i)
+        if progress:
+            progress(sum(sizes[j] for j in done), samples)
+
     interrupted = False
     try:
         if client is not None:
@@ -558,9 +974,8 @@ def run_monte_carlo(
 
             index = {f.key: i for i, f in enumerate(futures)}
             for fut in as_completed(futures):
-                done[index[fut.key]] = fut.result()
-                if progress:
-                    progress(sum(sizes[i] for i in done), samples)
+                absorb(index[fut.key], fut.result())
+                fut.release()
         elif workers > 1 and n_chunks > 1:
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -571,78 +986,78 @@ def run_monte_carlo(
                 }
                 try:
                     for fut in as_completed(futs):
-                        done[futs[fut]] = fut.result()
-                        if progress:
-                            progress(sum(sizes[i] for i in done), samples)
+                        absorb(futs.pop(fut), fut.result())
                 except KeyboardInterrupt:
                     pool.shutdown(wait=False, cancel_futures=True)
                     raise
         else:
             for i in range(n_chunks):
-                done[i] = _chunk_job(case, names, sizes[i], streams[i])
-                if progress:
-                    progress(sum(sizes[j] for j in done), samples)
+                absorb(i, _chunk_job(case, names, sizes[i], streams[i]))
     except KeyboardInterrupt:
         interrupted = True
-    order = sorted(done)
-    if not order:
+    if not done:
         raise CrashReconError("interrupted before the first chunk of samples was done")
+    order = sorted(done)
+    samples_done = sum(sizes[i] for i in order)
     if interrupted:
-        warnings.append(f"interrupted: {sum(sizes[i] for i in order)} of {samples} samples done")
-    inputs = {p: np.concatenate([done[i][0][p] for i in order]) for p in dists}
+        warnings.append(f"interrupted: {samples_done} of {samples} samples done")
+    inputs, valid = inputs_all, valid_all
+    if samples_done < samples:
+        keep = np.concatenate(
+            [np.arange(i * chunk_size, i * chunk_size + sizes[i]) for i in order]
+        )
+        inputs = {p: v[keep] for p, v in inputs.items()}
+        valid = {name: v[keep] for name, v in valid.items()}
     outputs: list[AnalysisOutput] = []
-    valid: dict[str, np.ndarray] = {}
     invalid: list[InvalidCount] = []
     stats: list[OutputStats] = []
     field_kinds: dict[str, str] = {}
-    nonfinite: dict[str, Counter] = {name: Counter() for name in names}
     for name in names:
-        parts = [done[i][1][name] for i in order]
-        masks = [p[1] for p in parts]
-        valid[name] = np.concatenate(masks)
-        reasons = sum((p[2] for p in parts), Counter())
+        tracker = trackers.pop(name)
+        reasons = reasons_all[name]
         n_bad = int(sum(reasons.values()))
         if n_bad:
             invalid.append(InvalidCount(name, n_bad, tuple(reasons.most_common())))
-        good = [
-            (p[0], int(m.sum())) for p, m in zip(parts, masks, strict=True) if p[0] is not None
-        ]
-        if not good:
+        try:
+            merged, summaries = tracker.finish()
+        except _WindowMissError:
+            # the first samples misled a percentile's bracket (practically never):
+            # the same run again, keeping every sample, gives the same numbers exactly
+            return run_monte_carlo(
+                case,
+                samples,
+                seed,
+                chunk_size=chunk_size,
+                workers=workers,
+                client=client,
+                sensitivity=sensitivity,
+                sobol_samples=sobol_samples,
+                keep_samples="all",
+            )
+        if merged is None:
             warnings.append(f"{name}: no sample could be solved")
             continue
-        merged = _concat([g[0] for g in good], [g[1] for g in good])
         outputs.append(merged)
-        n_valid = int(valid[name].sum())
-        for p in parts:
-            for path, kind in p[3].items():
-                field_kinds.setdefault(path, kind)
-        fields = [
-            (path, arr)
-            for path, arr in _scalar_fields(merged.result, name, n_valid)
-            if np.nanmax(arr) > np.nanmin(arr) or not np.all(np.isfinite(arr))
-        ]
-        for path, arr in fields:
-            bad = int(np.count_nonzero(~np.isfinite(arr)))
-            if bad:
-                nonfinite[name][f"{path}: not a finite number (no solution for these samples)"] = (
-                    bad
+        nonfinite: Counter = Counter()
+        for key, path in tracker.paths.items():
+            stream = tracker.streams.get(key)
+            if stream is None or ":tables" in path:
+                continue
+            field_kinds[path] = tracker.kinds[key]
+            if stream.nonfinite:
+                nonfinite[f"{path}: not a finite number (no solution for these samples)"] = (
+                    stream.nonfinite
                 )
-        stats.extend(
-            _parallel_stats([(arr, path, field_kinds.get(path, "si")) for path, arr in fields])
-        )
-    for name, counter in nonfinite.items():
-        if counter:
-            invalid.append(InvalidCount(name, max(counter.values()), tuple(counter.most_common())))
+            if stream.varies:
+                stats.append(dataclasses.replace(summaries[key], path=path))
+        if nonfinite:
+            invalid.append(
+                InvalidCount(name, max(nonfinite.values()), tuple(nonfinite.most_common()))
+            )
     probabilities = tuple(_answer(q, outputs, valid, field_kinds) for q in case.probabilities)
     sens: tuple[Sensitivity, ...] = ()
     if sensitivity and dists:
         varying = {s.path for s in stats}
-        for path in case.outputs:
-            name = path.partition(".")[0]
-            if name not in names:
-                raise CaseFileError(
-                    f"no analysis named {name!r}; analyses: {', '.join(names)}", location="outputs"
-                )
         interest = [p for p in case.outputs if p in varying] or [s.path for s in stats]
         sens = sensitivity_oat(case, interest, kinds=field_kinds)
         if sensitivity == "sobol":
@@ -659,7 +1074,7 @@ def run_monte_carlo(
                 )
     return MonteCarloResult(
         samples_requested=samples,
-        samples_done=int(sum(sizes[i] for i in order)),
+        samples_done=samples_done,
         seed=seed,
         chunk_size=chunk_size,
         interrupted=interrupted,

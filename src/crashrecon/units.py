@@ -108,6 +108,7 @@ KINDS: Final[dict[str, Kind]] = {
         _k("angular_frequency", "1/s", "1/s", "1/s", "circular frequency"),
         _k("specific_force", "N/kg", "kp_per_tonne", "lbf/lb", "force per unit mass"),
         _k("dimensionless", "", "", "", "pure number"),
+        _k("flag", "", "", "", "yes/no; in a Monte Carlo the share of draws with yes"),
         # a result whose kind is not known: shown in SI, labelled so, never converted
         _k("si", "", "SI", "SI", "value in SI units", si_display="SI"),
     )

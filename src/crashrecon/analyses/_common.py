@@ -8,7 +8,7 @@ import numpy as np
 
 from crashrecon.output import Value
 
-__all__ = ["rows", "v"]
+__all__ = ["flag_cell", "rows", "v"]
 
 
 def v(si: Any, kind: str = "dimensionless") -> Value:
@@ -20,3 +20,10 @@ def v(si: Any, kind: str = "dimensionless") -> Value:
 
 def rows(*items: tuple[Any, ...]) -> tuple[tuple[Any, ...], ...]:
     return tuple(tuple(r) for r in items)
+
+
+def flag_cell(flag: Any) -> Value:
+    """A yes/no table cell (kind ``flag``); over Monte-Carlo draws it shows the share of
+    "yes", which the Monte-Carlo run accumulates over all chunks."""
+    a = np.asarray(flag, dtype=bool)
+    return Value(bool(a) if a.ndim == 0 else a, "flag")
