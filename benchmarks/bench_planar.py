@@ -4,6 +4,11 @@ Run: ``python benchmarks/bench_planar.py [N]`` (default N = 1 000 000). Prints a
 table; nothing is asserted (speed goals are read, not tested). Target: ≥ 5·10⁶
 vectorised planar impacts per second on a 2-core machine.
 
+The vectorised solvers run their cache-sized blocks on several threads
+(``crashrecon._threads``); each is timed on one thread and on the default
+number, in alternation (so that both see the same load), since the
+Monte-Carlo runner's worker processes run them on one thread each.
+
 Each timed call builds the ``PlanarBody`` inputs from arrays (with their checks),
 as a Monte-Carlo chunk does; the inputs are a §9-like right-angle crash with
 random masses, inertias, speeds, impact point, contact plane, restitution and
@@ -20,7 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from crashrecon import momentum, planar
+from crashrecon import _threads, momentum, planar
 
 
 def timed(fn: Callable[[], object], repeat: int = 3) -> float:
@@ -30,6 +35,16 @@ def timed(fn: Callable[[], object], repeat: int = 3) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def timed_threads(fn: Callable[[], object], repeat: int = 3) -> tuple[float, float]:
+    """Best times on one thread and on the default number, measured in alternation."""
+    best = [math.inf, math.inf]
+    for _ in range(repeat):
+        for i, n in enumerate((1, None)):
+            with _threads.threads(n):
+                best[i] = min(best[i], timed(fn, 1))
+    return best[0], best[1]
 
 
 def _vec(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -85,10 +100,18 @@ def main(n: int = 1_000_000) -> None:
         )
 
     sliding = float(np.mean(full().sliding))
-    rows = [
-        ("planar.impact (full result, ~70 arrays)", n, timed(full)),
-        ("planar.impact_velocities (9 arrays)", n, timed(lean)),
-        ("planar.impact_velocities, fixed obstacle", n, timed(wall)),
+    n_threads = _threads.get_threads()
+    rows = []
+    for label, fn in (
+        ("planar.impact (full result, ~70 arrays)", full),
+        ("planar.impact_velocities (9 arrays)", lean),
+        ("planar.impact_velocities, fixed obstacle", wall),
+    ):
+        one_thread, default = timed_threads(fn)
+        rows.append((f"{label}, 1 thread", n, one_thread))
+        if n_threads > 1:
+            rows.append((f"{label}, {n_threads} threads", n, default))
+    rows += [
         ("planar.impact_paper (iterated)", n_paper, timed(paper)),
         ("momentum.pre_impact_speeds (+ std)", n, timed(backwards)),
     ]
@@ -100,13 +123,13 @@ def main(n: int = 1_000_000) -> None:
         f"crashrecon planar/momentum throughput — N = {n:,}, block {planar.BLOCK_SIZE}, "
         f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}; {sliding:.0%} of impacts slide"
     )
-    print(f"{'solver':<44} {'N':>10} {'time':>10} {'impacts/s':>14}")
-    print("-" * 81)
+    print(f"{'solver':<54} {'N':>10} {'time':>10} {'ns/impact':>10} {'impacts/s':>11}")
+    print("-" * 99)
     for label, size, t in rows:
-        print(f"{label:<44} {size:>10,} {t:>9.3f}s {size / t:>14.3e}")
-    print(f"{'planar.impact, one scalar call':<44} {1:>10} {one * 1e6:>8.0f}µs {1 / one:>14.3e}")
-    print("-" * 81)
-    best = max(size / t for label, size, t in rows[:2])
+        print(f"{label:<54} {size:>10,} {t:>9.3f}s {t / size * 1e9:>10.0f} {size / t:>11.3e}")
+    print(f"{'planar.impact, one scalar call':<54} {1:>10} {one * 1e6:>8.0f}µs")
+    print("-" * 99)
+    best = max(size / t for label, size, t in rows if label.startswith("planar.impact"))
     print(
         f"target ≥ 5.0e+06 impacts/s: best vectorised path {best:.3e}/s "
         f"({'met' if best >= 5e6 else 'NOT met'})"

@@ -357,11 +357,40 @@ def test_obstacle_absorbs_impulse_and_never_creates_energy(sc, coef):
         np.testing.assert_allclose(wa, -k * r.relative_velocity_before, atol=1e-8)
 
 
-@PROPERTY
-@given(scenarios(), st.floats(-np.pi, np.pi, **finite), st.floats(0.0, 1.0, **finite))
-def test_paper_iteration_converges_to_the_full_impact(sc, start, k):
-    b1, b2, c, theta = sc
-    full = run(b1, b2, c, theta, k, np.inf)
+def paper_lever_arms_exist(bodies, c, direction):
+    """Whether the paper's lever arms p, q exist for a line of action through C (§10).
+
+    They do unless the line runs parallel to a vehicle's axis with C off that
+    axis: it never crosses the axis (impact_paper's threshold: 1e-12 rad, 1e-9 m
+    of moment arm). None within rounding of that boundary.
+    """
+    e = np.array([np.cos(direction), np.sin(direction)])
+    answer = True
+    for b in bodies:
+        if b.is_fixed:
+            continue
+        h = np.array([np.cos(b.heading), np.sin(b.heading)])
+        r = np.asarray(c) - b.position
+        along, arm, tol = abs(cross(h, e)), abs(cross(r, e)), 1e-9 * (1 + np.linalg.norm(r))
+        if along > 1e-11 or arm < 0.5 * tol:
+            continue
+        if along < 1e-13 and arm > 2 * tol:
+            return False
+        answer = None
+    return answer
+
+
+def check_paper_equals_full_impact(b1, b2, c, start, k, full):
+    """impact_paper converges to the full impact where the paper's lever arms exist at its
+    direction (the only consistent one), and refuses clearly where they do not."""
+    exists = paper_lever_arms_exist((b1, b2), c, planar.direction_angle(full.impulse))
+    if exists is None:
+        return None
+    if not exists:
+        with pytest.raises(NoSolutionError, match="no consistent impulse direction") as err:
+            planar.impact_paper(b1, b2, c, start, k)
+        assert err.value.check == "lever_arm" and err.value.mask
+        return None
     res = planar.impact_paper(b1, b2, c, start, k)
     assert res.converged
     scale = 1.0 + float(np.max(np.abs(full.vehicle1.velocity_after)))
@@ -377,6 +406,138 @@ def test_paper_iteration_converges_to_the_full_impact(sc, start, k):
     assert abs(res.impact.vehicle1.angular_momentum_residual) <= 1e-6 * (
         1.0 + float(np.linalg.norm(full.impulse)) * (1.0 + np.linalg.norm(c - b1.position))
     )
+    return res
+
+
+@PROPERTY
+@given(scenarios(), st.floats(-np.pi, np.pi, **finite), st.floats(0.0, 1.0, **finite))
+def test_paper_iteration_converges_to_the_full_impact(sc, start, k):
+    b1, b2, c, theta = sc
+    full = run(b1, b2, c, theta, k, np.inf)
+    check_paper_equals_full_impact(b1, b2, c, start, k, full)
+
+
+@PROPERTY
+@given(
+    st.tuples(st.floats(500, 3000, **finite), st.floats(0.6, 1.8, **finite)),
+    st.tuples(st.floats(500, 30000, **finite), st.floats(0.6, 2.5, **finite)),
+    st.tuples(*[st.floats(-2, 2, **finite)] * 4),
+    st.floats(-np.pi, np.pi, **finite),
+    st.tuples(st.booleans(), st.booleans()),
+    st.tuples(st.floats(0.5, 30, **finite), st.floats(-30, 30, **finite)),
+    st.floats(-np.pi, np.pi, **finite),
+    st.floats(0.0, 1.0, **finite),
+)
+def test_paper_method_with_both_axes_along_the_relative_velocity(
+    car1, car2, offsets, course, reversed_, speeds, start, k
+):
+    # Both axes along w (e.g. a rear-end or head-on impact with a lateral offset):
+    # every assumed direction gives P = w/(1/m1 + 1/m2), along the axes, where the
+    # lever arms do not fit it; the lever-arm system is singular at the consistent
+    # direction, which the fallback must still find.
+    u = np.array([np.cos(course), np.sin(course)])
+    n = np.array([-u[1], u[0]])
+    a1, b1_, a2, b2_ = offsets
+    c = np.zeros(2)
+    x1 = c - (1.0 + abs(a1)) * u + b1_ * n
+    x2 = c + (1.0 + abs(a2)) * u + b2_ * n
+    v_closing, v_common = speeds
+    b1 = PlanarBody.from_radius_of_gyration(
+        car1[0], car1[1], x1, course + np.pi * reversed_[0], (v_common + v_closing) * u
+    )
+    b2 = PlanarBody.from_radius_of_gyration(
+        car2[0], car2[1], x2, course + np.pi * reversed_[1], v_common * u
+    )
+    full = planar.impact(b1, b2, c, course + np.pi / 2, k, np.inf)
+    res = check_paper_equals_full_impact(b1, b2, c, start, k, full)
+    if res is not None and not np.all(res.fallback):
+        # The iteration by itself only gets there where the start already was consistent.
+        assert res.iterations <= 1
+
+
+@pytest.mark.parametrize(
+    "x1, j1, x2, heading2",
+    [
+        # Found by hypothesis: C on car 1's axis, both axes and w along x. K_p is
+        # singular at K⁻¹w (a RuntimeWarning and a ConvergenceError before).
+        ((-1.0, 0.0), 281.25, (np.cos(1.0), np.sin(1.0)), 0.0),
+        ((-1.0, 0.0), 500.0, (np.cos(1.0), np.sin(1.0)), 0.0),
+        # C on car 2's axis instead.
+        ((np.cos(2.0), -np.sin(2.0)), 500.0, (1.0, 0.0), 0.0),
+        # C on neither axis.
+        ((-1.0, 0.1), 281.25, (np.cos(1.0), np.sin(1.0)), 0.0),
+        # Nearly singular: P = K_p⁻¹ w loses the digits there.
+        ((-1.0, 0.0), 281.25, (np.cos(1.0), np.sin(1.0)), 1e-10),
+    ],
+)
+def test_paper_method_where_the_lever_arm_system_is_singular_at_the_solution(x1, j1, x2, heading2):
+    # Starting along the axes, the spurious fixed point P = w/(1/m1 + 1/m2).
+    b1 = PlanarBody(500.0, j1, x1, 0.0, (0.0, 0.0))
+    b2 = PlanarBody(500.0, 500.0, x2, heading2, (-1.0, 0.0))
+    full = planar.impact(b1, b2, (0.0, 0.0), -1.0, 0.0, np.inf)
+    res = planar.impact_paper(b1, b2, (0.0, 0.0), 0.0, 0.0)  # no RuntimeWarning either
+    assert res.converged and res.fallback
+    assert abs(res.direction_error) < 1e-12
+    np.testing.assert_allclose(res.impact.impulse, full.impulse, rtol=1e-12)
+    np.testing.assert_allclose(
+        res.impact.vehicle1.velocity_after, full.vehicle1.velocity_after, rtol=1e-12, atol=1e-15
+    )
+    assert res.impact.vehicle1.yaw_rate_after == pytest.approx(full.vehicle1.yaw_rate_after)
+    assert res.impact.vehicle2.yaw_rate_after == pytest.approx(full.vehicle2.yaw_rate_after)
+    for v in (res.impact.vehicle1, res.impact.vehicle2):
+        assert abs(v.angular_momentum_residual) < 1e-9
+    # The lever arms are the paper's: where the line of action crosses each axis.
+    e = np.array([np.cos(res.assumed_direction), np.sin(res.assumed_direction)])
+    for s, b in ((res.lever_arm1, b1), (res.lever_arm2, b2)):
+        h = np.array([np.cos(b.heading), np.sin(b.heading)])
+        assert abs(cross(b.position + s * h, e)) < 1e-9  # on the line through C = 0
+
+
+def test_paper_method_reproducer_regression():
+    # The reported case, verbatim.
+    b1 = PlanarBody(500, 281.25, (-1, 0), 0, (0, 0))
+    b2 = PlanarBody(500, 500, (np.cos(1), np.sin(1)), 0, (-1, 0))
+    full = planar.impact(b1, b2, (0, 0), -1.0, 0.0, np.inf)
+    res = planar.impact_paper(b1, b2, (0, 0), 0.0, 0.0)
+    assert res.converged and res.fallback
+    np.testing.assert_allclose(res.impact.impulse, full.impulse, rtol=1e-12)
+    assert res.impulse_direction == pytest.approx(0.111254116319139, abs=1e-12)
+    # A denormal start (overflowed in the lever arm before) converges, too.
+    b2 = PlanarBody(500, 500, (np.cos(1), np.sin(1)), 0, (0, 0), 1.0)
+    res = planar.impact_paper(b1, b2, (0, 0), 2.225073858507e-311, 0.0)
+    assert res.converged
+
+
+def test_paper_method_refuses_where_its_lever_arm_does_not_exist():
+    # Offset rear-end impact, both cars on one line, equal yaw inertias: the full
+    # impulse runs along both axes, 0.5 m beside them. Its line never crosses the
+    # axes, so the paper's lever arms p, q do not exist for the only consistent
+    # direction; the closed-form full impact has no such limit.
+    car1 = PlanarBody(1200.0, 1800.0, (-0.5, -2.0), np.pi / 2, (0.0, 10.0))
+    car2 = PlanarBody(1200.0, 1800.0, (-0.5, 2.0), np.pi / 2, (0.0, 2.0))
+    full = planar.impact(car1, car2, (0.0, 0.0), 0.0, 0.0, np.inf)
+    assert (
+        paper_lever_arms_exist((car1, car2), (0.0, 0.0), planar.direction_angle(full.impulse))
+        is False
+    )
+    with pytest.raises(NoSolutionError, match=r"no consistent impulse direction.*planar\.impact"):
+        planar.impact_paper(car1, car2, (0.0, 0.0), 1.0)
+    # The samples are marked for a Monte-Carlo run.
+    many = PlanarBody(1200.0, [1800.0, 1900.0, 1800.0], (-0.5, -2.0), np.pi / 2, (0.0, 10.0))
+    with pytest.raises(NoSolutionError, match="sample 0, and 1 more") as err:
+        planar.impact_paper(many, car2, (0.0, 0.0), 1.0)
+    assert err.value.check == "lever_arm"
+    np.testing.assert_array_equal(err.value.mask, [True, False, True])
+    # Off the exact symmetry the lever arms are finite (here ~1e5 m) and it converges.
+    near = PlanarBody(1200.0, 1800.0 * (1 + 1e-9), (-0.5, -2.0), np.pi / 2, (0.0, 10.0))
+    res = planar.impact_paper(near, car2, (0.0, 0.0), 1.0)
+    full = planar.impact(near, car2, (0.0, 0.0), 0.0, 0.0, np.inf)
+    assert res.converged and abs(res.lever_arm1) > 1e4
+    np.testing.assert_allclose(res.impact.impulse, full.impulse, atol=1e-9 * full.impulse[1])
+    # With no relative velocity at C there is no impact at all.
+    rest = PlanarBody(1200.0, 1800.0, (-0.5, -2.0), np.pi / 2, (0.0, 2.0))
+    with pytest.raises(NoSolutionError, match="no relative velocity"):
+        planar.impact_paper(rest, car2, (0.0, 0.0), 1.0)
 
 
 def _random_arrays(rng, n):

@@ -98,8 +98,13 @@ iteration of the direction until it agrees with the result.
 All functions take SI floats or numpy arrays and broadcast: scalars of shape
 ``()`` or ``(N,)``, vectors of shape ``(2,)`` or ``(N, 2)`` (any broadcastable
 leading shape works). :func:`impact` evaluates large arrays in cache-sized
-blocks of samples (``BLOCK_SIZE``), each fully vectorised; for Monte Carlo
-over 10⁶ draws :func:`impact_velocities` returns only the essential arrays.
+blocks of samples (``BLOCK_SIZE``), each fully vectorised, on up to two threads
+(:mod:`crashrecon._threads`; ``with crashrecon._threads.threads(1):`` forces
+one); results are the same bit for bit on any number of threads. For Monte
+Carlo over 10⁶ draws :func:`impact_velocities` returns only the essential
+arrays. Result fields that restate an input (velocities and yaw rates before,
+the impact point) or another field (vehicle 2's impulse is ``impulse``) are
+read-only views of one array, not copies.
 Errors about individual samples (bodies not approaching, a sticking impact
 needing tension, a contact plane through both c.g.s) carry ``mask``, the
 boolean array of the offending samples over the whole input, so that a
@@ -120,6 +125,7 @@ SAE J224, *Collision Deformation Classification* (PDOF clock).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -127,6 +133,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crashrecon import _threads
 from crashrecon._checks import (
     as_float_array,
     check_finite,
@@ -158,17 +165,64 @@ Array = NDArray[np.float64]
 
 #: Samples per block of the vectorised kernel: the temporaries of one block
 #: stay in the CPU cache, which is 2–3× faster than whole-array passes over
-#: 10⁶ samples. Every block is fully vectorised; results do not depend on it.
+#: 10⁶ samples. Every block is fully vectorised; results do not depend on it
+#: (the text of a per-sample error does: it names the first offending sample
+#: of the first failing block and counts that block's others).
 BLOCK_SIZE = 16384
 
 _TWO_PI = 2.0 * np.pi
+_HUGE_PAGE = 2 << 20  # bytes, x86-64 and arm64 transparent huge page
 
 
 # --------------------------------------------------------------------------- inputs
+#
+# Fast paths of the input checks of crashrecon._checks for large arrays: one
+# reduction instead of several element-wise passes and temporaries. Where the
+# reduction does not prove the input valid (NaN makes min/max/sum NaN), the full
+# check runs and raises, or returns, exactly as it always did.
+
+
+def _finite(value: ArrayLike, field_name: str) -> Array:
+    arr = as_float_array(value, field_name)
+    if arr.size > 1:
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = np.add.reduce(arr, axis=None)
+        if not np.isfinite(total):  # a non-finite element, or the sum overflows
+            return check_finite(arr, field_name)
+        return arr
+    return check_finite(arr, field_name)
+
+
+def _positive(value: ArrayLike, field_name: str, unit: str = "") -> Array:
+    arr = as_float_array(value, field_name)
+    if arr.size and arr.min() > 0 and arr.max() < np.inf:
+        return arr
+    return check_positive(arr, field_name, unit)
+
+
+def _positive_or_inf(value: ArrayLike, field_name: str, unit: str = "") -> Array:
+    arr = as_float_array(value, field_name)
+    if arr.size and arr.min() > 0:
+        return arr
+    return check_positive_or_inf(arr, field_name, unit)
+
+
+def _nonnegative(value: ArrayLike, field_name: str, unit: str = "") -> Array:
+    arr = as_float_array(value, field_name)
+    if arr.size and arr.min() >= 0 and arr.max() < np.inf:
+        return arr
+    return check_nonnegative(arr, field_name, unit)
+
+
+def _in_range(value: ArrayLike, field_name: str, low: float, high: float) -> Array:
+    arr = as_float_array(value, field_name)
+    if arr.size and arr.min() >= low and arr.max() <= high:
+        return arr
+    return check_in_range(arr, field_name, low, high)
 
 
 def _vector(value: ArrayLike, field_name: str) -> Array:
-    arr = check_finite(value, field_name)
+    arr = _finite(value, field_name)
     if arr.ndim == 0 or arr.shape[-1] != 2:
         raise InputError(
             field_name,
@@ -218,24 +272,34 @@ class PlanarBody:
     yaw_rate: Array = field(default_factory=lambda: np.zeros(()))
 
     def __post_init__(self) -> None:
-        m = check_positive_or_inf(self.mass, "mass", "kg")
-        j = check_positive_or_inf(self.yaw_inertia, "yaw_inertia", "kg·m²")
-        fixed = np.isinf(m) & np.isinf(j)
-        if np.any(np.isinf(m) != np.isinf(j)):
-            raise InputError(
-                "mass, yaw_inertia",
-                "one infinite",
-                reason="a fixed obstacle needs both infinite (PlanarBody.obstacle()); "
-                "a vehicle needs both finite",
-            )
-        if np.any(fixed) and not np.all(fixed):
-            raise InputError(
-                "mass",
-                "inf in some samples",
-                reason="a body is an obstacle in all samples or none",
-            )
+        m = _positive_or_inf(self.mass, "mass", "kg")
+        j = _positive_or_inf(self.yaw_inertia, "yaw_inertia", "kg·m²")
+        try:
+            np.broadcast_shapes(m.shape, j.shape)
+            # Both are > 0 here: finite everywhere is max < inf.
+            finite = bool(m.size and j.size and m.max() < np.inf and j.max() < np.inf)
+        except ValueError:  # raised below, as always
+            finite = False
+        if finite:
+            fixed_all = False
+        else:
+            fixed = np.isinf(m) & np.isinf(j)
+            if np.any(np.isinf(m) != np.isinf(j)):
+                raise InputError(
+                    "mass, yaw_inertia",
+                    "one infinite",
+                    reason="a fixed obstacle needs both infinite (PlanarBody.obstacle()); "
+                    "a vehicle needs both finite",
+                )
+            if np.any(fixed) and not np.all(fixed):
+                raise InputError(
+                    "mass",
+                    "inf in some samples",
+                    reason="a body is an obstacle in all samples or none",
+                )
+            fixed_all = bool(np.all(fixed))
         if self.position is None:
-            if not np.all(fixed):
+            if not fixed_all:
                 raise InputError("position", None, reason="is required for a body of finite mass")
             pos = None
         else:
@@ -243,14 +307,18 @@ class PlanarBody:
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "yaw_inertia", j)
         object.__setattr__(self, "position", pos)
-        object.__setattr__(self, "heading", check_finite(self.heading, "heading"))
+        object.__setattr__(self, "heading", _finite(self.heading, "heading"))
         object.__setattr__(self, "velocity", _vector(self.velocity, "velocity"))
-        object.__setattr__(self, "yaw_rate", check_finite(self.yaw_rate, "yaw_rate"))
+        object.__setattr__(self, "yaw_rate", _finite(self.yaw_rate, "yaw_rate"))
+        object.__setattr__(self, "_fixed", fixed_all)  # not a field: is_fixed, computed once
 
     @property
     def is_fixed(self) -> bool:
         """True for a fixed obstacle (mass and yaw inertia infinite)."""
-        return bool(np.all(np.isinf(self.mass)))
+        try:
+            return self._fixed  # type: ignore[attr-defined, no-any-return]
+        except AttributeError:
+            return bool(np.all(np.isinf(self.mass)))
 
     @classmethod
     def from_radius_of_gyration(
@@ -269,8 +337,8 @@ class PlanarBody:
         radius_of_gyration
             ``i``, m (> 0). Other parameters as in the class.
         """
-        m = check_positive(mass, "mass", "kg")
-        i = check_positive(radius_of_gyration, "radius_of_gyration", "m")
+        m = _positive(mass, "mass", "kg")
+        i = _positive(radius_of_gyration, "radius_of_gyration", "m")
         return cls(m, m * i**2, position, heading, velocity, yaw_rate)
 
     @classmethod
@@ -295,8 +363,8 @@ class PlanarBody:
             differs from ``heading`` by the sideslip angle.
         Other parameters as in the class.
         """
-        s = check_nonnegative(speed, "speed", "m/s")
-        c = check_finite(heading if course is None else course, "course")
+        s = _nonnegative(speed, "speed", "m/s")
+        c = _finite(heading if course is None else course, "course")
         vel = np.stack(np.broadcast_arrays(s * np.cos(c), s * np.sin(c)), axis=-1)
         return cls(mass, yaw_inertia, position, heading, vel, yaw_rate)
 
@@ -565,6 +633,36 @@ def _norm(x: Array, y: Array) -> Array:
     return np.sqrt(x * x + y * y)
 
 
+def _select(mask: Any, bits: Any, a: Any, b: Any) -> Any:
+    """``np.where(mask, a, b)``, bit for bit; branch-free for float arrays of one shape.
+
+    ``bits`` is ``-mask`` as int64 (all bits set where ``mask``), shared by
+    several selections with one mask; ``b`` an array like ``a`` or the float
+    ``0.0``. Anything else falls back to ``np.where`` (several times slower on
+    a random mask).
+    """
+    shape = np.shape(mask)
+    if bits is None or not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != np.float64:
+        return np.where(mask, a, b)
+    if isinstance(b, np.ndarray) and b.shape == shape and b.dtype == np.float64:
+        ai, bi = a.view(np.int64), b.view(np.int64)
+        r = np.bitwise_xor(ai, bi)
+        np.bitwise_and(r, bits, out=r)
+        np.bitwise_xor(r, bi, out=r)
+        return r.view(np.float64)
+    if type(b) is float and b == 0.0 and math.copysign(1.0, b) > 0:  # +0.0: all bits clear
+        return np.bitwise_and(a.view(np.int64), bits).view(np.float64)
+    return np.where(mask, a, b)
+
+
+def _select_bits(mask: Any) -> Any:
+    """The int64 mask of :func:`_select` (``None`` for a scalar mask)."""
+    if not isinstance(mask, np.ndarray) or mask.ndim == 0:
+        return None
+    bits = mask.astype(np.int64)
+    return np.negative(bits, out=bits)
+
+
 def _index_text(mask: NDArray[np.bool_], offset: int) -> str:
     if mask.ndim == 0:
         return ""
@@ -645,7 +743,13 @@ class _Kin:
     wy: Any
 
 
-def _kinematics(b1: _Body, b2: _Body, cx: Any, cy: Any) -> _Kin:
+#: No output targets: every operation allocates its result (a single block,
+#: the first block of many, or an analysis that is not blocked).
+_NO_DEST: dict[str, Any] = {}
+_NO_PAIR = (None, None)
+
+
+def _kinematics(b1: _Body, b2: _Body, cx: Any, cy: Any, dest: dict[str, Any] = _NO_DEST) -> _Kin:
     # Material-point velocity at C: v + ω ẑ×r with ẑ×r = (−r_y, r_x).
     r1x = cx - b1.x
     r1y = cy - b1.y
@@ -657,12 +761,15 @@ def _kinematics(b1: _Body, b2: _Body, cx: Any, cy: Any) -> _Kin:
         r2y = cy - b2.y
         vc2x = b2.vx - b2.w * r2y
         vc2y = b2.vy + b2.w * r2x
-    wx = b1.vx - b1.w * r1y - vc2x
-    wy = b1.vy + b1.w * r1x - vc2y
+    ox, oy = dest.get("relative_velocity_before", _NO_PAIR)
+    wx = np.subtract(b1.vx - b1.w * r1y, vc2x, out=ox)
+    wy = np.subtract(b1.vy + b1.w * r1x, vc2y, out=oy)
     return _Kin(r1x, r1y, r2x, r2y, wx, wy)
 
 
-def _normal(b1: _Body, b2: _Body, kin: _Kin, theta: Any, offset: int) -> tuple[Any, Any]:
+def _normal(
+    b1: _Body, b2: _Body, kin: _Kin, theta: Any, offset: int, dest: dict[str, Any] = _NO_DEST
+) -> tuple[Any, Any]:
     # Unit normal of the plane whose tangent points at θ, oriented from 1 to 2.
     nx0, ny0 = -np.sin(theta), np.cos(theta)
     if b2.fixed:
@@ -686,8 +793,10 @@ def _normal(b1: _Body, b2: _Body, kin: _Kin, theta: Any, offset: int) -> tuple[A
             bad,
             "contact_plane",
         )
-    sgn = np.where(side > 0, 1.0, -1.0)
-    return sgn * nx0, sgn * ny0
+    # +1 where side > 0, else −1 (as np.where(side > 0, 1.0, -1.0), without a branch).
+    sgn = (side > 0) * 2.0 - 1.0
+    ox, oy = dest.get("normal", _NO_PAIR)
+    return np.multiply(sgn, nx0, out=ox), np.multiply(sgn, ny0, out=oy)
 
 
 def _require_approach(wn: Any, offset: int) -> None:
@@ -706,6 +815,16 @@ def _require_approach(wn: Any, offset: int) -> None:
 
 
 # --------------------------------------------------------------------------- output assembly
+#
+# A block's outputs are a dict: name -> array, or a pair (x, y) for a vector.
+# Over many blocks the first block fixes the layout (:func:`_store`): an output
+# with the blocked axis gets one array over all samples (a vector as
+# ``(2, *shape)``), one without it is kept once and broadcast. Every later
+# block gets views of its slice of those arrays (``dest``, :func:`_views`), and
+# the last operation of each output writes straight into its view (``out=``),
+# so nothing is copied twice. Outputs that restate an input (velocities and yaw
+# rates before, the impact point) or another output (vehicle 2's impulse is
+# the impulse) are not computed at all: :func:`_build` shows the same array.
 
 _VEHICLE_VECTORS = (
     "velocity_before",
@@ -729,35 +848,64 @@ _SYSTEM_VECTORS = (
 )
 
 
+def _pdof(fx: Any, fy: Any, target: Any) -> Any:
+    """PDOF in [0, 2π) from the impulse ``f`` in the vehicle frame (see _vehicle_outputs)."""
+    # ccw angle φ of f; −f points at φ + π, clockwise from the front that is π − φ.
+    pdof = np.subtract(np.pi, np.arctan2(fy, fx), out=target)
+    wrap = pdof >= _TWO_PI  # φ = −π from a signed zero
+    if np.any(wrap):
+        if isinstance(pdof, np.ndarray) and pdof.ndim:
+            np.subtract(pdof, _TWO_PI, out=pdof, where=wrap)
+        else:
+            pdof = np.where(wrap, pdof - _TWO_PI, pdof)
+    return pdof
+
+
+def _clock_into(deg: Any, target: Any) -> Any:
+    """:func:`_clock`, written into ``target`` if given."""
+    t = (deg + 15.0) * (1.0 / 30.0)
+    if target is None:
+        return _clock(deg)
+    np.copyto(target, t, casting="unsafe")  # truncation, as astype(np.int64)
+    zero = target == 0
+    if np.any(zero):
+        np.add(target, np.multiply(zero, 12), out=target)  # hour 0 is 12
+    return target
+
+
 def _vehicle_outputs(
     out: dict[str, Any],
+    dest: dict[str, Any],
     prefix: str,
     b: _Body,
     qx: Any,
     qy: Any,
     rx: Any,
     ry: Any,
-    cx: Any,
-    cy: Any,
     finv: Any,
     pinv: Any,
+    im: Any,
+    iJ: Any,
     moment: Any = None,
-) -> tuple[Any, Any, Any, Any, Any]:
+) -> tuple[Any, ...]:
     """Fill one vehicle's outputs; ``q`` is the impulse it receives.
 
-    ``moment`` overrides its yaw impulse (the paper's lever-arm model).
-    Returns ``(m Δv_x, m Δv_y, J Δω, ω', KE')`` for the system sums.
+    ``im``, ``iJ`` are ``1/m`` and ``1/J``; ``moment`` overrides its yaw impulse
+    (the paper's lever-arm model). Returns ``(m Δv_x, m Δv_y, J Δω, ω', KE, KE',
+    v'_x, v'_y)`` for the system sums.
     """
-    im = 1.0 / b.m
-    iJ = 1.0 / b.J
+    p = prefix
+    d = dest.get
     true_mz = rx * qy - ry * qx
     mz = true_mz if moment is None else moment
-    dvx = qx * im
-    dvy = qy * im
-    dw = mz * iJ
-    vax = b.vx + dvx
-    vay = b.vy + dvy
-    wa = b.w + dw
+    ox, oy = d(p + "delta_v", _NO_PAIR)
+    dvx = np.multiply(qx, im, out=ox)
+    dvy = np.multiply(qy, im, out=oy)
+    dw = np.multiply(mz, iJ, out=d(p + "delta_yaw_rate"))
+    ox, oy = d(p + "velocity_after", _NO_PAIR)
+    vax = np.add(b.vx, dvx, out=ox)
+    vay = np.add(b.vy, dvy, out=oy)
+    wa = np.add(b.w, dw, out=d(p + "yaw_rate_after"))
     mdvx = b.m * (vax - b.vx)
     mdvy = b.m * (vay - b.vy)
     jdw = b.J * (wa - b.w)
@@ -766,38 +914,46 @@ def _vehicle_outputs(
     ch, sh = np.cos(b.heading), np.sin(b.heading)
     fx = ch * qx + sh * qy
     fy = ch * qy - sh * qx
-    # ccw angle φ of f; −f points at φ + π, clockwise from the front that is π − φ.
-    pdof = np.pi - np.arctan2(fy, fx)
-    pdof = np.where(pdof >= _TWO_PI, pdof - _TWO_PI, pdof)  # φ = −π from a signed zero
-    pdof_deg = pdof * (180.0 / np.pi)
-    ke_b = 0.5 * (b.m * (b.vx * b.vx + b.vy * b.vy) + b.J * (b.w * b.w))
-    ke_a = 0.5 * (b.m * (vax * vax + vay * vay) + b.J * (wa * wa))
-    p = prefix
-    out[p + "velocity_before"] = (b.vx, b.vy)
+    pdof = _pdof(fx, fy, d(p + "pdof"))
+    pdof_deg = np.multiply(pdof, 180.0 / np.pi, out=d(p + "pdof_deg"))
+    speed2_b = b.vx * b.vx + b.vy * b.vy
+    speed2_a = vax * vax + vay * vay
+    ke_b = np.multiply(0.5, b.m * speed2_b + b.J * (b.w * b.w), out=d(p + "kinetic_energy_before"))
+    ke_a = np.multiply(0.5, b.m * speed2_a + b.J * (wa * wa), out=d(p + "kinetic_energy_after"))
+    ox, oy = d(p + "velocity_at_max_compression", _NO_PAIR)
+    out[p + "velocity_at_max_compression"] = (
+        np.add(b.vx, dvx * finv, out=ox),
+        np.add(b.vy, dvy * finv, out=oy),
+    )
     out[p + "velocity_after"] = (vax, vay)
-    out[p + "velocity_at_max_compression"] = (b.vx + dvx * finv, b.vy + dvy * finv)
-    out[p + "speed_before"] = _norm(b.vx, b.vy)
-    out[p + "speed_after"] = _norm(vax, vay)
-    out[p + "yaw_rate_before"] = b.w
+    out[p + "speed_before"] = np.sqrt(speed2_b, out=d(p + "speed_before"))
+    out[p + "speed_after"] = np.sqrt(speed2_a, out=d(p + "speed_after"))
     out[p + "yaw_rate_after"] = wa
-    out[p + "yaw_rate_at_max_compression"] = b.w + dw * finv
+    out[p + "yaw_rate_at_max_compression"] = np.add(
+        b.w, dw * finv, out=d(p + "yaw_rate_at_max_compression")
+    )
     out[p + "delta_v"] = (dvx, dvy)
-    out[p + "delta_v_magnitude"] = _norm(dvx, dvy)
+    out[p + "delta_v_magnitude"] = np.sqrt(dvx * dvx + dvy * dvy, out=d(p + "delta_v_magnitude"))
     out[p + "delta_yaw_rate"] = dw
-    out[p + "impulse"] = (qx, qy)
-    out[p + "impulse_point"] = (cx, cy)
-    out[p + "moment_arm"] = true_mz * pinv
+    out[p + "moment_arm"] = np.multiply(true_mz, pinv, out=d(p + "moment_arm"))
     out[p + "pdof"] = pdof
     out[p + "pdof_deg"] = pdof_deg
-    out[p + "pdof_clock"] = _clock(pdof_deg)
+    out[p + "pdof_clock"] = _clock_into(pdof_deg, d(p + "pdof_clock"))
     out[p + "kinetic_energy_before"] = ke_b
     out[p + "kinetic_energy_after"] = ke_a
-    out[p + "linear_momentum_residual"] = (mdvx - qx, mdvy - qy)
-    out[p + "angular_momentum_residual"] = jdw - true_mz
-    return mdvx, mdvy, jdw, wa, (ke_b, ke_a, vax, vay)
+    ox, oy = d(p + "linear_momentum_residual", _NO_PAIR)
+    out[p + "linear_momentum_residual"] = (
+        np.subtract(mdvx, qx, out=ox),
+        np.subtract(mdvy, qy, out=oy),
+    )
+    out[p + "angular_momentum_residual"] = np.subtract(
+        jdw, true_mz, out=d(p + "angular_momentum_residual")
+    )
+    return mdvx, mdvy, jdw, wa, ke_b, ke_a, vax, vay
 
 
 def _outputs(
+    dest: dict[str, Any],
     b1: _Body,
     b2: _Body,
     kin: _Kin,
@@ -805,72 +961,97 @@ def _outputs(
     cy: Any,
     nx: Any,
     ny: Any,
+    tx: Any,
     pn: Any,
     pt: Any,
-    k: Any,
+    f: Any,
     mu0: Any,
     sliding: Any,
+    inverses: tuple[Any, Any, Any, Any],
+    wn: Any = None,
+    wt: Any = None,
     moments: tuple[Any, Any] | None = None,
 ) -> dict[str, Any]:
-    """All outputs of one block from the total impulse ``(P_n, P_t)`` on vehicle 2."""
+    """All outputs of one block from the total impulse ``(P_n, P_t)`` on vehicle 2.
+
+    ``tx`` is ``−n_y``; ``f`` is ``1 + k``; ``inverses`` are ``1/m_1, 1/J_1,
+    1/m_2, 1/J_2``; ``wn``, ``wt`` the relative velocity before in the contact
+    frame if already known.
+    """
     out: dict[str, Any] = {}
-    tx, ty = -ny, nx
-    px = pn * nx + pt * tx
-    py = pn * ny + pt * ty
-    pmag = _norm(px, py)
+    d = dest.get
+    ty = nx
+    im1, iJ1, im2, iJ2 = inverses
+    ox, oy = d("impulse", _NO_PAIR)
+    px = np.add(pn * nx, pt * tx, out=ox)
+    py = np.add(pn * ny, pt * ty, out=oy)
+    pmag = np.sqrt(px * px + py * py, out=d("impulse_magnitude"))
     pinv = 1.0 / pmag
-    finv = 1.0 / (1.0 + k)
+    finv = 1.0 / f
+    ox, oy = d("1.impulse", _NO_PAIR)
+    q1x = np.negative(px, out=ox)
+    q1y = np.negative(py, out=oy)
+    out["1.impulse"] = (q1x, q1y)
     m1 = None if moments is None else -moments[0]
-    mdv1x, mdv1y, jdw1, wa1, (ke1b, ke1a, va1x, va1y) = _vehicle_outputs(
-        out, "1.", b1, -px, -py, kin.r1x, kin.r1y, cx, cy, finv, pinv, m1
+    mdv1x, mdv1y, jdw1, wa1, ke1b, ke1a, va1x, va1y = _vehicle_outputs(
+        out, dest, "1.", b1, q1x, q1y, kin.r1x, kin.r1y, finv, pinv, im1, iJ1, m1
     )
     # Relative velocity at C after the impact, from the bodies' velocities.
     wax = va1x - wa1 * kin.r1y
     way = va1y + wa1 * kin.r1x
-    e_before, e_after = ke1b, ke1a
-    lin_x, lin_y = mdv1x, mdv1y
     ang = jdw1 + (b1.x * mdv1y - b1.y * mdv1x)
+    ox, oy = d("relative_velocity_after", _NO_PAIR)
+    lx, ly = d("linear_momentum_residual", _NO_PAIR)
     if b2.fixed:
-        wax = wax - b2.vx
-        way = way - b2.vy
-        lin_x = lin_x + px
-        lin_y = lin_y + py
-        ang = ang + (cx * py - cy * px)
+        wax = np.subtract(wax, b2.vx, out=ox)
+        way = np.subtract(way, b2.vy, out=oy)
+        e_before, e_after = ke1b, ke1a
+        lin_x = np.add(mdv1x, px, out=lx)
+        lin_y = np.add(mdv1y, py, out=ly)
+        ang = np.add(ang, cx * py - cy * px, out=d("angular_momentum_residual"))
     else:
         m2 = None if moments is None else moments[1]
-        mdv2x, mdv2y, jdw2, wa2, (ke2b, ke2a, va2x, va2y) = _vehicle_outputs(
-            out, "2.", b2, px, py, kin.r2x, kin.r2y, cx, cy, finv, pinv, m2
+        mdv2x, mdv2y, jdw2, wa2, ke2b, ke2a, va2x, va2y = _vehicle_outputs(
+            out, dest, "2.", b2, px, py, kin.r2x, kin.r2y, finv, pinv, im2, iJ2, m2
         )
-        wax = wax - (va2x - wa2 * kin.r2y)
-        way = way - (va2y + wa2 * kin.r2x)
-        e_before = e_before + ke2b
-        e_after = e_after + ke2a
-        lin_x = lin_x + mdv2x
-        lin_y = lin_y + mdv2y
-        ang = ang + jdw2 + (b2.x * mdv2y - b2.y * mdv2x)
+        wax = np.subtract(wax, va2x - wa2 * kin.r2y, out=ox)
+        way = np.subtract(way, va2y + wa2 * kin.r2x, out=oy)
+        e_before = np.add(ke1b, ke2b, out=d("energy_before"))
+        e_after = np.add(ke1a, ke2a, out=d("energy_after"))
+        lin_x = np.add(mdv1x, mdv2x, out=lx)
+        lin_y = np.add(mdv1y, mdv2y, out=ly)
+        ang = np.add(ang + jdw2, b2.x * mdv2y - b2.y * mdv2x, out=d("angular_momentum_residual"))
     wx, wy = kin.wx, kin.wy
-    wn = wx * nx + wy * ny
-    wt = wx * tx + wy * ty
-    e_n = 0.5 * pn * (wn + (wax * nx + way * ny))
-    e_t = 0.5 * pt * (wt + (wax * tx + way * ty))
+    if wn is None:
+        wn = wx * nx + wy * ny
+    if wt is None:
+        wt = wx * tx + wy * ty
+    e_n = np.multiply(0.5 * pn, wn + (wax * nx + way * ny), out=d("energy_loss_normal"))
+    e_t = np.multiply(0.5 * pt, wt + (wax * tx + way * ty), out=d("energy_loss_tangential"))
     # The state at maximum compression lies at the fraction 1/(1 + k) of the impulse.
-    wcx = wx + (wax - wx) * finv
-    wcy = wy + (way - wy) * finv
-    loss_c = 0.5 * finv * (px * (wx + wcx) + py * (wy + wcy))
-    loss = e_n + e_t
+    ox, oy = d("relative_velocity_at_max_compression", _NO_PAIR)
+    wcx = np.add(wx, (wax - wx) * finv, out=ox)
+    wcy = np.add(wy, (way - wy) * finv, out=oy)
+    loss_c = np.multiply(
+        0.5 * finv,
+        px * (wx + wcx) + py * (wy + wcy),
+        out=d("energy_loss_at_max_compression"),
+    )
     if moments is not None and not b2.fixed:
         # Lever-arm moments ≠ r × P: the impulse work at C is not the energy change.
-        loss = e_before - e_after
-    out["impact_point"] = (cx, cy)
+        loss = np.subtract(e_before, e_after, out=d("energy_loss"))
+    else:
+        loss = np.add(e_n, e_t, out=d("energy_loss"))
     out["normal"] = (nx, ny)
     out["tangent"] = (tx, ty)
     out["impulse"] = (px, py)
     out["impulse_magnitude"] = pmag
     out["normal_impulse"] = pn
     out["tangential_impulse"] = pt
-    out["compression_impulse"] = (px * finv, py * finv)
+    ox, oy = d("compression_impulse", _NO_PAIR)
+    out["compression_impulse"] = (np.multiply(px, finv, out=ox), np.multiply(py, finv, out=oy))
     with np.errstate(divide="ignore", invalid="ignore"):
-        out["impulse_ratio"] = pt / pn
+        out["impulse_ratio"] = np.divide(pt, pn, out=d("impulse_ratio"))
     out["critical_impulse_ratio"] = mu0
     out["sliding"] = sliding
     out["closing_speed"] = wn
@@ -878,7 +1059,9 @@ def _outputs(
     out["relative_velocity_at_max_compression"] = (wcx, wcy)
     out["relative_velocity_after"] = (wax, way)
     out["energy_before"] = e_before
-    out["energy_at_max_compression"] = e_before - loss_c
+    out["energy_at_max_compression"] = np.subtract(
+        e_before, loss_c, out=d("energy_at_max_compression")
+    )
     out["energy_after"] = e_after
     out["energy_loss"] = loss
     out["energy_loss_normal"] = e_n
@@ -890,7 +1073,14 @@ def _outputs(
 
 
 def _build(
-    full: dict[str, Any], fixed2: bool, k: Array, mu: Array, shape: tuple[int, ...]
+    full: dict[str, Any],
+    fixed2: bool,
+    k: Array,
+    mu: Array,
+    shape: tuple[int, ...],
+    body1: PlanarBody,
+    body2: PlanarBody,
+    impact_point: Array,
 ) -> PlanarImpact:
     def vec(name: str) -> Array:
         val = full[name]
@@ -902,36 +1092,64 @@ def _build(
         val = full[name]
         return val if val.shape == shape else np.broadcast_to(val, shape)
 
-    def vehicle(p: str) -> VehicleImpact:
-        kw = {}
+    # One read-only array wherever an output restates an input or another output.
+    point = np.broadcast_to(impact_point, (*shape, 2))
+    impulse = vec("impulse")
+    impulse.flags.writeable = False
+
+    def vehicle(p: str, body: PlanarBody) -> VehicleImpact:
+        kw: dict[str, Any] = {
+            "velocity_before": np.broadcast_to(body.velocity, (*shape, 2)),
+            "yaw_rate_before": np.broadcast_to(body.yaw_rate, shape),
+            "impulse_point": point,
+        }
+        if p == "2.":
+            kw["impulse"] = impulse
         for f in VehicleImpact.__dataclass_fields__:
-            kw[f] = vec(p + f) if f in _VEHICLE_VECTORS else scalar(p + f)
+            if f not in kw:
+                kw[f] = vec(p + f) if f in _VEHICLE_VECTORS else scalar(p + f)
         return VehicleImpact(**kw)
 
-    kw: dict[str, Any] = {"vehicle1": vehicle("1."), "vehicle2": None if fixed2 else vehicle("2.")}
+    kw: dict[str, Any] = {
+        "vehicle1": vehicle("1.", body1),
+        "vehicle2": None if fixed2 else vehicle("2.", body2),
+        "impact_point": point,
+        "impulse": impulse,
+        "restitution": np.broadcast_to(k, shape),
+        "friction": np.broadcast_to(mu, shape),
+    }
     for f in PlanarImpact.__dataclass_fields__:
-        if f in kw:
-            continue
-        if f == "restitution":
-            kw[f] = np.broadcast_to(k, shape)
-        elif f == "friction":
-            kw[f] = np.broadcast_to(mu, shape)
-        elif f in _SYSTEM_VECTORS:
-            kw[f] = vec(f)
-        else:
-            kw[f] = scalar(f)
+        if f not in kw:
+            kw[f] = vec(f) if f in _SYSTEM_VECTORS else scalar(f)
     return PlanarImpact(**kw)
 
 
-def _store(full: dict[str, Any], res: dict[str, Any], sl: slice, shape: tuple[int, ...]) -> None:
-    """Copy one block's outputs into the full arrays (vectors as ``(2, *shape)``).
+def _store(
+    full: dict[str, Any],
+    res: dict[str, Any],
+    sl: slice,
+    shape: tuple[int, ...],
+    dest: dict[str, Any],
+) -> None:
+    """Put one block's outputs into the full arrays (vectors as ``(2, *shape)``).
 
-    An output without the blocked axis depends on unblocked inputs only, so it
-    is the same in every block: it is kept once at its own shape and
-    broadcast (read-only, no copy) when the result is built.
+    The first block (``full`` empty) allocates them. An output without the
+    blocked axis depends on unblocked inputs only, so it is the same in every
+    block: it is kept once at its own shape and broadcast (read-only, no copy)
+    when the result is built. An output already computed into its view of
+    ``dest`` is not copied again.
     """
     nd = len(shape)
     for key, val in res.items():
+        view = dest.get(key)
+        if view is not None:
+            if isinstance(val, tuple):
+                for v, t in zip(val, view, strict=True):
+                    if v is not t:
+                        t[...] = v
+            elif val is not view:
+                view[...] = val
+            continue
         first = val[0] if isinstance(val, tuple) else val
         if key not in full:
             if isinstance(val, tuple):
@@ -944,9 +1162,9 @@ def _store(full: dict[str, Any], res: dict[str, Any], sl: slice, shape: tuple[in
                 full[key] = val if isinstance(val, tuple) else np.asarray(val)
                 continue
             if isinstance(val, tuple):
-                full[key] = np.empty((2, *shape))
+                full[key] = _empty((2, *shape))
             else:
-                full[key] = np.empty(shape, dtype=np.result_type(val))
+                full[key] = _empty(shape, np.result_type(val))
         target = full[key]
         if isinstance(target, tuple) or target.shape != (
             (2, *shape) if isinstance(val, tuple) else shape
@@ -960,51 +1178,151 @@ def _store(full: dict[str, Any], res: dict[str, Any], sl: slice, shape: tuple[in
             target[idx] = val
 
 
+def _empty(shape: tuple[int, ...], dtype: Any = np.float64) -> Array:
+    """``np.empty`` for a full output array; a large one starts on a huge-page boundary.
+
+    numpy asks the kernel for transparent huge pages for large arrays, but
+    ``malloc`` returns them at an arbitrary 4 KiB page, so the unaligned part
+    is first touched one 4 KiB page fault at a time (hundreds per array). Over-
+    allocating by one huge page and starting on a 2 MiB boundary leaves the
+    unused head untouched (never backed by memory) and makes every part of the
+    array eligible for huge pages.
+    """
+    dt = np.dtype(dtype)
+    nbytes = math.prod(shape) * dt.itemsize
+    if nbytes < 2 * _HUGE_PAGE:
+        return np.empty(shape, dtype=dt)
+    raw = np.empty(nbytes + _HUGE_PAGE, dtype=np.uint8)
+    start = -raw.ctypes.data % _HUGE_PAGE
+    return raw[start : start + nbytes].view(dt).reshape(shape)
+
+
+def _views(full: dict[str, Any], shape: tuple[int, ...], sl: slice) -> dict[str, Any]:
+    """Views of one block's slice of the full output arrays (vectors as pairs)."""
+    dest: dict[str, Any] = {}
+    vector = (2, *shape)
+    for key, target in full.items():
+        if isinstance(target, tuple):
+            continue
+        if target.shape == shape:
+            dest[key] = target[sl]
+        elif target.shape == vector:
+            dest[key] = (target[0, sl], target[1, sl])
+    return dest
+
+
+def _fatal(exc: BaseException) -> bool:
+    """An error that ends a blocked evaluation at once (not a marked per-sample error)."""
+    return not (
+        isinstance(exc, CrashReconError)
+        and getattr(exc, "check", None) is not None
+        and getattr(exc, "mask", None) is not None
+    )
+
+
+#: Blocks per task when the blocks run on several threads: numpy drops and
+#: retakes the GIL in every operation, and longer operations pay for the
+#: handoff between the threads less often. Results and errors stay those of
+#: blocks of ``BLOCK_SIZE`` (see :func:`_run_blocks`).
+_THREAD_GROUP = 2
+
+
 def _run_blocks(
     kernel: Callable[..., dict[str, Any]],
     arrays: dict[str, Any],
     shape: tuple[int, ...],
     block: int,
 ) -> dict[str, Any]:
-    """Evaluate ``kernel(offset, **arrays)`` block-wise along axis 0 of ``shape``.
+    """Evaluate ``kernel(offset, dest, **arrays)`` block-wise along axis 0 of ``shape``.
 
     Each input is sliced along the broadcast shape's first axis where it has
     that axis, so every block is an ordinary vectorised evaluation of many
-    samples (a cache-blocking loop, not a loop over samples).
+    samples (a cache-blocking loop, not a loop over samples). The first block
+    runs alone and fixes the layout of the outputs; the others may run on
+    several threads (:mod:`crashrecon._threads`), a task of ``_THREAD_GROUP``
+    blocks at a time, each writing its own slice, so the result is the serial
+    one bit for bit (no output depends on the block size). A task that fails
+    is evaluated again block by block, so that errors are exactly those of a
+    serial loop over blocks of ``block`` samples, taken in sample order: the
+    first marked error wins and carries the union of the offending samples of
+    its check over all blocks.
     """
     nd = len(shape)
     n0 = shape[0] if nd else 1
     full: dict[str, Any] = {}
     if nd == 0 or n0 <= block:
-        _store(full, kernel(0, **arrays), slice(None), shape)
+        _store(full, kernel(0, _NO_DEST, **arrays), slice(None), shape, _NO_DEST)
         return full
+    sliced = [key for key, val in arrays.items() if np.ndim(val) == nd and np.shape(val)[0] == n0]
+    starts = range(0, n0, block)
+    count = len(starts)
+    outcomes: list[tuple[bool, Any] | None] = [None] * count
+    stored = [False]
+
+    def evaluate(a: int, b: int) -> None:
+        """Samples a:b, stored (once the first block has fixed the layout)."""
+        part = dict(arrays)
+        for key in sliced:
+            part[key] = arrays[key][a:b]
+        if a == 0:
+            _store(full, kernel(a, _NO_DEST, **part), slice(a, b), shape, _NO_DEST)
+            stored[0] = True
+        elif stored[0]:
+            dest = _views(full, shape, slice(a, b))
+            _store(full, kernel(a, dest, **part), slice(a, b), shape, dest)
+        else:  # the first block failed: the outputs are not needed, only the errors
+            kernel(a, _NO_DEST, **part)
+
+    def run_blocks(i: int, j: int) -> None:
+        """Blocks i … j − 1 one by one; outcomes recorded, a fatal error raised."""
+        for n in range(i, j):
+            try:
+                evaluate(starts[n], starts[n] + block)
+                outcomes[n] = (True, None)
+            except BaseException as exc:
+                outcomes[n] = (False, exc)
+                if _fatal(exc):
+                    raise
+
+    run_blocks(0, 1)
+    group = _THREAD_GROUP if _threads.get_threads() > 1 else 1
+    tasks = range(1, count, group)
+
+    def run_task(t: int) -> None:
+        i = tasks[t]
+        j = min(i + group, count)
+        if j - i == 1:
+            run_blocks(i, j)
+            return
+        try:
+            evaluate(starts[i], min(starts[j - 1] + block, n0))
+        except BaseException:
+            run_blocks(i, j)  # the errors of each block, as a serial run meets them
+            return
+        for n in range(i, j):
+            outcomes[n] = (True, None)
+
+    _threads.block_map(run_task, len(tasks), _fatal)
     first: CrashReconError | None = None
     union = np.zeros(shape, dtype=bool)
     blocks_failed = 0
-    for a in range(0, n0, block):
-        sl = slice(a, a + block)
-        part = {
-            key: (val[sl] if np.ndim(val) == nd and np.shape(val)[0] == n0 else val)
-            for key, val in arrays.items()
-        }
-        try:
-            res = kernel(a, **part)
-        except CrashReconError as exc:
-            # Gather the offending samples of this check over all blocks, so a
-            # Monte-Carlo run can set them aside in one go.
-            check, mask = getattr(exc, "check", None), getattr(exc, "mask", None)
-            if check is None or mask is None:
-                raise
-            if first is None:
-                first = exc
-            elif check != getattr(first, "check", None):
-                continue
-            region = union[sl]
-            region |= np.broadcast_to(np.asarray(mask, dtype=bool), region.shape)
-            blocks_failed += 1
+    for a, outcome in zip(starts, outcomes, strict=True):
+        if outcome is None:  # not run: an earlier block raised a fatal error
+            break
+        ok, exc = outcome
+        if ok:
             continue
+        if _fatal(exc):
+            raise exc
+        # Gather the offending samples of this check over all blocks, so a
+        # Monte-Carlo run can set them aside in one go.
         if first is None:
-            _store(full, res, sl, shape)
+            first = exc
+        elif exc.check != first.check:  # type: ignore[attr-defined]
+            continue
+        region = union[a : a + block]
+        region |= np.broadcast_to(np.asarray(exc.mask, dtype=bool), region.shape)  # type: ignore[attr-defined]
+        blocks_failed += 1
     if first is not None:
         first.mask = union  # type: ignore[attr-defined]
         if blocks_failed > 1:
@@ -1022,6 +1340,8 @@ def _block_shape(*arrays: Any) -> tuple[int, ...]:
 
 def _check_friction(friction: ArrayLike) -> Array:
     mu = as_float_array(friction, "friction")
+    if mu.size and mu.min() >= 0:  # NaN makes the minimum NaN
+        return mu
     bad = np.asarray(~(mu >= 0))
     if np.any(bad):
         raise InputError(
@@ -1050,20 +1370,20 @@ def _prepare(
     contact_plane_angle: ArrayLike,
     restitution: ArrayLike,
     friction: ArrayLike,
-) -> tuple[bool, dict[str, Any], tuple[int, ...], Array, Array]:
+) -> tuple[bool, dict[str, Any], tuple[int, ...], Array, Array, Array]:
     """Validate the inputs of :func:`impact` and unpack them into components."""
     _check_pair(body1, body2)
     c = _vector(impact_point, "impact_point")
-    k = check_in_range(restitution, "restitution", 0.0, 1.0)
+    k = _in_range(restitution, "restitution", 0.0, 1.0)
     mu = _check_friction(friction)
-    theta = check_finite(contact_plane_angle, "contact_plane_angle")
+    theta = _finite(contact_plane_angle, "contact_plane_angle")
     cx, cy = c[..., 0], c[..., 1]
     fixed2 = body2.is_fixed
     b1 = _components(body1, cx, cy)
     b2 = _components(body2, cx, cy)
     arrays = {**_body_arrays("a_", b1), **_body_arrays("b_", b2)}
     arrays.update(cx=cx, cy=cy, theta=theta, k=k, mu=mu)
-    return fixed2, arrays, _block_shape(*arrays.values()), k, mu
+    return fixed2, arrays, _block_shape(*arrays.values()), k, mu, c
 
 
 def impact(
@@ -1140,16 +1460,18 @@ def impact(
     >>> print(np.round(r.vehicle1.velocity_after, 2), round(float(r.vehicle1.yaw_rate_after), 2))
     [ 6.   -1.83] -2.17
     """
-    fixed2, arrays, shape, k, mu = _prepare(
+    fixed2, arrays, shape, k, mu, c = _prepare(
         body1, body2, impact_point, contact_plane_angle, restitution, friction
     )
 
-    def kernel(offset: int, **kw: Any) -> dict[str, Any]:
+    def kernel(offset: int, dest: dict[str, Any], **kw: Any) -> dict[str, Any]:
         b1, b2 = _bodies_from(kw, fixed2)
-        return _impact_block(b1, b2, kw["cx"], kw["cy"], kw["theta"], kw["k"], kw["mu"], offset)
+        return _impact_block(
+            b1, b2, kw["cx"], kw["cy"], kw["theta"], kw["k"], kw["mu"], offset, dest
+        )
 
     full = _run_blocks(kernel, arrays, shape, BLOCK_SIZE)
-    return _build(full, fixed2, k, mu, shape)
+    return _build(full, fixed2, k, mu, shape, body1, body2, c)
 
 
 @dataclass
@@ -1159,6 +1481,7 @@ class _Impulse:
     kin: _Kin
     nx: Any
     ny: Any
+    tx: Any
     wn: Any
     wt: Any
     knn: Any
@@ -1166,25 +1489,39 @@ class _Impulse:
     ktt: Any
     pn: Any
     pt: Any
+    f: Any
     mu0: Any
     sliding: Any
+    inverses: tuple[Any, Any, Any, Any]
 
 
 def _impulse(
-    b1: _Body, b2: _Body, cx: Any, cy: Any, theta: Any, k: Any, mu: Any, offset: int
+    b1: _Body,
+    b2: _Body,
+    cx: Any,
+    cy: Any,
+    theta: Any,
+    k: Any,
+    mu: Any,
+    offset: int,
+    dest: dict[str, Any] = _NO_DEST,
 ) -> _Impulse:
     """Full/sliding impulse (Kudlich–Slibar) for one block."""
-    kin = _kinematics(b1, b2, cx, cy)
-    nx, ny = _normal(b1, b2, kin, theta, offset)
-    tx, ty = -ny, nx
-    wn = kin.wx * nx + kin.wy * ny
+    kin = _kinematics(b1, b2, cx, cy, dest)
+    nx, ny = _normal(b1, b2, kin, theta, offset, dest)
+    tx = np.negative(ny, out=dest.get("tangent", _NO_PAIR)[0])
+    ty = nx
+    wn = np.add(kin.wx * nx, kin.wy * ny, out=dest.get("closing_speed"))
     wt = kin.wx * tx + kin.wy * ty
     _require_approach(wn, offset)
     # Inverse effective mass K at C in the (n, t) frame.
     r1n = kin.r1x * nx + kin.r1y * ny
     r1t = kin.r1x * tx + kin.r1y * ty
+    im1 = 1.0 / b1.m
+    im2 = 1.0 / b2.m
     iJ1 = 1.0 / b1.J
-    ims = 1.0 / b1.m + 1.0 / b2.m
+    iJ2 = None
+    ims = im1 + im2
     knn = ims + iJ1 * (r1t * r1t)
     knt = -iJ1 * (r1n * r1t)
     ktt = ims + iJ1 * (r1n * r1n)
@@ -1202,9 +1539,10 @@ def _impulse(
     stick_possible = pnf > 0.0
     all_possible = bool(np.all(stick_possible))
     with np.errstate(divide="ignore", invalid="ignore"):
-        mu0 = ptf / pnf
-        if not all_possible:
-            mu0 = np.where(stick_possible, mu0, np.copysign(np.inf, wt))
+        if all_possible:
+            mu0 = np.divide(ptf, pnf, out=dest.get("critical_impulse_ratio"))
+        else:
+            mu0 = np.where(stick_possible, ptf / pnf, np.copysign(np.inf, wt))
     if not all_possible:
         tension = np.asarray(~stick_possible & np.isinf(mu))
         if np.any(tension):
@@ -1217,56 +1555,93 @@ def _impulse(
                 tension,
                 "tension",
             )
-    sliding = np.abs(mu0) > mu
-    if not all_possible:
-        sliding = sliding | ~stick_possible
+        sliding = np.logical_or(np.abs(mu0) > mu, ~stick_possible, out=dest.get("sliding"))
+    else:
+        sliding = np.greater(np.abs(mu0), mu, out=dest.get("sliding"))
     if np.any(sliding):
         # Friction saturates in the direction the sticking impulse would need.
         mup = np.minimum(np.maximum(mu0, -mu), mu)
         if not all_possible:
             with np.errstate(invalid="ignore"):
                 mup = np.where(stick_possible, mup, mu * np.sign(wt))
-        mup = np.where(sliding, mup, 0.0)
+        bits = _select_bits(sliding)
+        mup = _select(sliding, bits, mup, 0.0)
         pn_s = wn / (knn + knt * mup)
-        pnc = np.where(sliding, pn_s, pnf)
-        ptc = np.where(sliding, mup * pn_s, ptf)
+        pnc = _select(sliding, bits, pn_s, pnf)
+        ptc = _select(sliding, bits, mup * pn_s, ptf)
     else:
         pnc, ptc = pnf, ptf
     f = 1.0 + k
-    return _Impulse(kin, nx, ny, wn, wt, knn, knt, ktt, f * pnc, f * ptc, mu0, sliding)
+    pn = np.multiply(f, pnc, out=dest.get("normal_impulse"))
+    pt = np.multiply(f, ptc, out=dest.get("tangential_impulse"))
+    return _Impulse(
+        kin, nx, ny, tx, wn, wt, knn, knt, ktt, pn, pt, f, mu0, sliding, (im1, iJ1, im2, iJ2)
+    )
 
 
 def _impact_block(
-    b1: _Body, b2: _Body, cx: Any, cy: Any, theta: Any, k: Any, mu: Any, offset: int
+    b1: _Body,
+    b2: _Body,
+    cx: Any,
+    cy: Any,
+    theta: Any,
+    k: Any,
+    mu: Any,
+    offset: int,
+    dest: dict[str, Any] = _NO_DEST,
 ) -> dict[str, Any]:
-    i = _impulse(b1, b2, cx, cy, theta, k, mu, offset)
-    return _outputs(b1, b2, i.kin, cx, cy, i.nx, i.ny, i.pn, i.pt, k, i.mu0, i.sliding)
+    i = _impulse(b1, b2, cx, cy, theta, k, mu, offset, dest)
+    return _outputs(
+        dest, b1, b2, i.kin, cx, cy, i.nx, i.ny, i.tx, i.pn, i.pt, i.f, i.mu0, i.sliding,
+        i.inverses, i.wn, i.wt,
+    )  # fmt: skip
 
 
 def _velocities_block(
-    b1: _Body, b2: _Body, cx: Any, cy: Any, theta: Any, k: Any, mu: Any, offset: int
+    b1: _Body,
+    b2: _Body,
+    cx: Any,
+    cy: Any,
+    theta: Any,
+    k: Any,
+    mu: Any,
+    offset: int,
+    dest: dict[str, Any] = _NO_DEST,
 ) -> dict[str, Any]:
-    i = _impulse(b1, b2, cx, cy, theta, k, mu, offset)
+    i = _impulse(b1, b2, cx, cy, theta, k, mu, offset, dest)
     kin = i.kin
-    px = i.pn * i.nx - i.pt * i.ny
-    py = i.pn * i.ny + i.pt * i.nx
+    d = dest.get
+    ox, oy = d("impulse", _NO_PAIR)
+    px = np.subtract(i.pn * i.nx, i.pt * i.ny, out=ox)
+    py = np.add(i.pn * i.ny, i.pt * i.nx, out=oy)
     pmag = _norm(px, py)
-    im1 = 1.0 / b1.m
+    im1, _, im2, _ = i.inverses
+    ox, oy = d("velocity1_after", _NO_PAIR)
     out: dict[str, Any] = {
-        "velocity1_after": (b1.vx - px * im1, b1.vy - py * im1),
-        "yaw_rate1_after": b1.w - (kin.r1x * py - kin.r1y * px) / b1.J,
-        "delta_v1_magnitude": pmag * im1,
+        "velocity1_after": (
+            np.subtract(b1.vx, px * im1, out=ox),
+            np.subtract(b1.vy, py * im1, out=oy),
+        ),
+        "yaw_rate1_after": np.subtract(
+            b1.w, (kin.r1x * py - kin.r1y * px) / b1.J, out=d("yaw_rate1_after")
+        ),
+        "delta_v1_magnitude": np.multiply(pmag, im1, out=d("delta_v1_magnitude")),
     }
     if not b2.fixed:
-        im2 = 1.0 / b2.m
-        out["velocity2_after"] = (b2.vx + px * im2, b2.vy + py * im2)
-        out["yaw_rate2_after"] = b2.w + (kin.r2x * py - kin.r2y * px) / b2.J
-        out["delta_v2_magnitude"] = pmag * im2
+        ox, oy = d("velocity2_after", _NO_PAIR)
+        out["velocity2_after"] = (
+            np.add(b2.vx, px * im2, out=ox),
+            np.add(b2.vy, py * im2, out=oy),
+        )
+        out["yaw_rate2_after"] = np.add(
+            b2.w, (kin.r2x * py - kin.r2y * px) / b2.J, out=d("yaw_rate2_after")
+        )
+        out["delta_v2_magnitude"] = np.multiply(pmag, im2, out=d("delta_v2_magnitude"))
     # Energy P·(w + w')/2 with w' = w − K P in the contact frame.
     wn2 = 2.0 * i.wn - (i.knn * i.pn + i.knt * i.pt)
     wt2 = 2.0 * i.wt - (i.knt * i.pn + i.ktt * i.pt)
     out["impulse"] = (px, py)
-    out["energy_loss"] = 0.5 * (i.pn * wn2 + i.pt * wt2)
+    out["energy_loss"] = np.multiply(0.5, i.pn * wn2 + i.pt * wt2, out=d("energy_loss"))
     out["sliding"] = i.sliding
     return out
 
@@ -1323,14 +1698,14 @@ def impact_velocities(
     -------
     PlanarImpactVelocities
     """
-    fixed2, arrays, shape, _, _ = _prepare(
+    fixed2, arrays, shape, _, _, _ = _prepare(
         body1, body2, impact_point, contact_plane_angle, restitution, friction
     )
 
-    def kernel(offset: int, **kw: Any) -> dict[str, Any]:
+    def kernel(offset: int, dest: dict[str, Any], **kw: Any) -> dict[str, Any]:
         b1, b2 = _bodies_from(kw, fixed2)
         return _velocities_block(
-            b1, b2, kw["cx"], kw["cy"], kw["theta"], kw["k"], kw["mu"], offset
+            b1, b2, kw["cx"], kw["cy"], kw["theta"], kw["k"], kw["mu"], offset, dest
         )
 
     full = _run_blocks(kernel, arrays, shape, BLOCK_SIZE)
@@ -1353,17 +1728,20 @@ def impact_velocities(
 # --------------------------------------------------------------------------- paper method
 
 
-def _axis_lever_arm(rx: Any, ry: Any, heading: Any, ex: Any, ey: Any) -> Any:
+def _axis_lever_arm(rx: Any, ry: Any, heading: Any, ex: Any, ey: Any) -> tuple[Any, Any]:
     """Distance along the heading from the c.g. to where the line (C, e) crosses the axis.
 
-    ``s = (r × e)/(h × e)``; for a line parallel to the axis the foot of the
-    impact point on the axis, ``s = r·h``, is used (exact when C is on it).
+    ``s = (r × e)/(h × e)``; for a line parallel to the axis (``|h × e| <
+    1e-12``) the foot of the impact point on the axis, ``s = r·h``, is used
+    (exact when C is on it; with C off the axis the line never crosses it and
+    the paper's lever arm does not exist). Returns ``(s, h × e)``.
     """
     hx, hy = np.cos(heading), np.sin(heading)
     cross_he = hx * ey - hy * ex
     parallel = np.abs(cross_he) < 1e-12
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(parallel, rx * hx + ry * hy, (rx * ey - ry * ex) / cross_he)
+    # The quotient is discarded where parallel (it may overflow for e.g. a denormal angle).
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return np.where(parallel, rx * hx + ry * hy, (rx * ey - ry * ex) / cross_he), cross_he
 
 
 def _iterate_direction(
@@ -1411,6 +1789,56 @@ def _full_impact_direction(b1: _Body, b2: _Body, kin: _Kin) -> Any:
     return np.arctan2(kxx * kin.wy - kxy * kin.wx, kyy * kin.wx - kxy * kin.wy)
 
 
+def _raise_no_consistent_direction(
+    b1: _Body, b2: _Body, kin: _Kin, phi: Any, bad: NDArray[np.bool_], mismatch: Any
+) -> None:
+    """The error of :func:`impact_paper` where no direction was found consistent.
+
+    Where the bodies have a relative velocity at ``C``, the full-impact
+    direction ``phi`` is the one consistent direction unless the paper's lever
+    arm does not exist there: the line of action runs parallel to a vehicle's
+    axis with ``C`` off it (it never crosses the axis, ``p`` or ``q`` is
+    infinite). Anything else is a failure of the iteration.
+    """
+    shape = np.shape(bad)
+    no_w = bad & np.broadcast_to(_norm(kin.wx, kin.wy) == 0, shape)
+    if np.any(no_w):
+        raise _tagged(
+            NoSolutionError(
+                "the bodies have no relative velocity at the impact point"
+                f"{_index_text(no_w, 0)}: there is no impact"
+            ),
+            no_w,
+            "approach",
+        )
+    ex, ey = np.cos(phi), np.sin(phi)
+    pole = np.zeros(shape, dtype=bool)
+    for b, rx, ry in ((b1, kin.r1x, kin.r1y), (b2, kin.r2x, kin.r2y)):
+        if b.fixed:
+            continue
+        _, cross_he = _axis_lever_arm(rx, ry, b.heading, ex, ey)
+        arm = np.abs(rx * ey - ry * ex)  # distance of C from the line (c.g., e)
+        pole |= (np.abs(cross_he) < 1e-12) & (arm > 1e-9 * (1.0 + _norm(rx, ry)))
+    pole &= bad
+    if np.any(pole):
+        raise _tagged(
+            NoSolutionError(
+                "the paper's procedure has no consistent impulse direction here"
+                f"{_index_text(pole, 0)}: the only candidate, the full-impact direction, "
+                "runs parallel to a vehicle's longitudinal axis with the impact point off "
+                "it, so its line of action never crosses the axis (infinite lever arm p or "
+                "q, §10); use planar.impact (the closed-form full impact)"
+            ),
+            pole,
+            "lever_arm",
+        )
+    raise ConvergenceError(
+        "the impulse direction did not converge (direction error still "
+        f"{float(np.max(np.abs(mismatch))):.3g} rad); assume another initial direction "
+        "(e.g. 'relative_velocity'), or use planar.impact (the closed-form full impact)"
+    )
+
+
 def impact_paper(
     body1: PlanarBody,
     body2: PlanarBody,
@@ -1449,8 +1877,15 @@ def impact_paper(
        impact of :func:`impact` (``μ = ∞``) for the same impact point: it is
        unique, the direction of ``K⁻¹ w``. Where the iteration does not reach
        it in ``max_iterations`` steps (near a pole of ``p`` or ``q``, where
-       the line of action runs nearly along an axis), that direction is
-       checked in the lever-arm system directly (``fallback``).
+       the line of action runs nearly along an axis; or where ``K_p`` is
+       singular at it, e.g. both axes along ``w``: every assumption then gives
+       the pure translation ``P = w/(1/m_1 + 1/m_2)``, whose line runs along
+       the axes), that direction is checked in the lever-arm system directly
+       (``fallback``): ``P = K_p⁻¹ w``, or where that fails the impulse along
+       it that satisfies the lever-arm equations. The paper's lever arm does
+       not exist only where ``K⁻¹ w`` runs parallel to an axis (to 1e-12 rad)
+       with ``C`` off it (the line never crosses the axis): there the
+       procedure has no consistent direction (``NoSolutionError``).
 
     With ``iterate=False`` the first assumption is kept (the paper's printed
     calculation); the mismatch then shows in ``direction_error`` and in the
@@ -1493,9 +1928,14 @@ def impact_paper(
         As :func:`impact`; an unknown ``assumed_direction`` keyword.
     NoSolutionError
         The bodies do not approach along the assumed direction, or the
-        lever-arm system is singular.
+        lever-arm system is singular (``iterate=False``); the bodies have no
+        relative velocity at ``C``; or (``iterate=True``) no direction is
+        consistent: the full-impact direction runs parallel to a vehicle's
+        axis with ``C`` off it (``check == "lever_arm"``; use :func:`impact`).
+        ``mask`` marks the samples.
     ConvergenceError
-        The direction did not converge within ``max_iterations``.
+        The direction did not converge within ``max_iterations`` and the
+        fallback failed (not expected where a consistent direction exists).
     """
     _check_pair(body1, body2)
     c = _vector(impact_point, "impact_point")
@@ -1539,7 +1979,7 @@ def impact_paper(
     h2x, h2y = np.cos(b2.heading), np.sin(b2.heading)
 
     def step(ex: Any, ey: Any, strict: bool) -> tuple[Any, ...]:
-        s1 = _axis_lever_arm(kin.r1x, kin.r1y, b1.heading, ex, ey)
+        s1 = _axis_lever_arm(kin.r1x, kin.r1y, b1.heading, ex, ey)[0]
         a1 = s1 / b1.J
         # K_p = ims I + Σ (s_i/J_i) (ẑ×r_i)(ẑ×h_i)ᵀ with ẑ×v = (−v_y, v_x).
         k11 = ims + a1 * kin.r1y * h1y
@@ -1549,7 +1989,7 @@ def impact_paper(
         if fixed2:
             s2 = 0.0 * s1
         else:
-            s2 = _axis_lever_arm(kin.r2x, kin.r2y, b2.heading, ex, ey)
+            s2 = _axis_lever_arm(kin.r2x, kin.r2y, b2.heading, ex, ey)[0]
             a2 = s2 / b2.J
             k11 = k11 + a2 * kin.r2y * h2y
             k12 = k12 - a2 * kin.r2y * h2x
@@ -1579,19 +2019,50 @@ def impact_paper(
     def consistent(pcx: Any, pcy: Any, m1c: Any, m2c: Any, mismatch: Any) -> Any:
         # Converged: direction agrees and the lever-arm moments are r × P (to 1e-9 m
         # of moment arm); near a direction parallel to an axis (p or q → ∞) the
-        # first can hold without the second.
-        length = _norm(pcx, pcy)
-        d1 = np.abs(m1c - (kin.r1x * pcy - kin.r1y * pcx)) / length
-        ok = (np.abs(mismatch) <= tol) & (d1 <= 1e-9 * (1.0 + _norm(kin.r1x, kin.r1y)))
-        if not fixed2:
-            d2 = np.abs(m2c - (kin.r2x * pcy - kin.r2y * pcx)) / length
-            ok = ok & (d2 <= 1e-9 * (1.0 + _norm(kin.r2x, kin.r2y)))
+        # first can hold without the second. A zero P (no relative velocity) is not.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            length = _norm(pcx, pcy)
+            d1 = np.abs(m1c - (kin.r1x * pcy - kin.r1y * pcx)) / length
+            ok = (np.abs(mismatch) <= tol) & (d1 <= 1e-9 * (1.0 + _norm(kin.r1x, kin.r1y)))
+            if not fixed2:
+                d2 = np.abs(m2c - (kin.r2x * pcy - kin.r2y * pcx)) / length
+                ok = ok & (d2 <= 1e-9 * (1.0 + _norm(kin.r2x, kin.r2y)))
         return ok
 
     def evaluate(phi: Any, strict: bool = False) -> tuple[Any, Any, tuple[Any, ...]]:
         out = step(np.cos(phi), np.sin(phi), strict)
         mismatch = _wrap(np.arctan2(out[1], out[0]) - phi)
         return mismatch, consistent(out[0], out[1], out[4], out[5], mismatch), out
+
+    def evaluate_along(phi: Any) -> tuple[Any, Any, tuple[Any, ...]]:
+        # The paper's equations solved for an impulse along e itself, P = λe: its
+        # lever-arm yaw impulses are λ s_i (h_i × e), so the velocity change of C is
+        # λ g with g = K_p e = ims e + Σ (s_i (h_i × e)/J_i) (ẑ × r_i) (= K e); λ fits
+        # λ g = w, accepted where the fit is exact (g ∥ w to the tolerance). Where K_p
+        # is regular that is the one solution K_p⁻¹ w; where it is singular (e.g. both
+        # axes along w: every assumed direction then gives the pure translation
+        # P = w/ims, which never agrees with it) the one consistent solution of many.
+        ex, ey = np.cos(phi), np.sin(phi)
+        s1, c1 = _axis_lever_arm(kin.r1x, kin.r1y, b1.heading, ex, ey)
+        u1 = s1 * c1 / b1.J
+        gx = ims * ex - u1 * kin.r1y
+        gy = ims * ey + u1 * kin.r1x
+        if fixed2:
+            s2 = c2 = 0.0 * s1
+        else:
+            s2, c2 = _axis_lever_arm(kin.r2x, kin.r2y, b2.heading, ex, ey)
+            u2 = s2 * c2 / b2.J
+            gx = gx - u2 * kin.r2y
+            gy = gy + u2 * kin.r2x
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gg = gx * gx + gy * gy
+            lam = (gx * kin.wx + gy * kin.wy) / gg
+            residual = np.abs(gx * kin.wy - gy * kin.wx) / (np.sqrt(gg) * _norm(kin.wx, kin.wy))
+        pcx, pcy = lam * ex, lam * ey
+        out = (pcx, pcy, s1, s2, s1 * (lam * c1), s2 * (lam * c2))
+        mismatch = _wrap(np.arctan2(pcy, pcx) - phi)
+        done = consistent(pcx, pcy, out[4], out[5], mismatch) & (residual <= tol)
+        return mismatch, done, out
 
     phi = np.arctan2(ey, ex)
     mismatch, done, out = evaluate(phi, strict=not iterate)
@@ -1610,11 +2081,16 @@ def impact_paper(
             mismatch, done, out = evaluate(phi)
             n_iter += 1
         if not np.all(done):
-            raise ConvergenceError(
-                "the impulse direction did not converge (direction error still "
-                f"{float(np.max(np.abs(mismatch))):.3g} rad); assume another initial direction "
-                "(e.g. 'relative_velocity'), or use planar.impact (the closed-form full impact)"
-            )
+            # There K_p may be singular (P = K_p⁻¹ w is 0/0) or ill-conditioned:
+            # solve the paper's equations for the impulse along that direction.
+            mis_a, done_a, out_a = evaluate_along(phi)
+            take = fallback & ~np.asarray(done) & done_a
+            if np.any(take):
+                mismatch = np.where(take, mis_a, mismatch)
+                out = tuple(np.where(take, a, b) for a, b in zip(out_a, out, strict=True))
+                done = np.asarray(done) | take
+        if not np.all(done):
+            _raise_no_consistent_direction(b1, b2, kin, phi, ~np.asarray(done), mismatch)
     pcx, pcy, s1, s2, m1c, m2c = out
     ex, ey = np.cos(phi), np.sin(phi)
     # Report in the contact plane's frame, or in one whose normal is the assumed direction.
@@ -1634,13 +2110,14 @@ def impact_paper(
     shape = _block_shape(
         *_body_arrays("a_", b1).values(), *_body_arrays("b_", b2).values(), cx, cy, pcx, k
     )
+    inverses = (1.0 / b1.m, 1.0 / b1.J, 1.0 / b2.m, None if fixed2 else 1.0 / b2.J)
     out = _outputs(
-        b1, b2, kin, cx, cy, nx, ny, f * pnc, f * ptc, k, ratio,
-        np.zeros(np.shape(pnc), dtype=bool), moments=(f * m1c, f * m2c),
+        _NO_DEST, b1, b2, kin, cx, cy, nx, ny, tx, f * pnc, f * ptc, f, ratio,
+        np.zeros(np.shape(pnc), dtype=bool), inverses, moments=(f * m1c, f * m2c),
     )  # fmt: skip
     full: dict[str, Any] = {}
-    _store(full, out, slice(None), shape)
-    res = _build(full, fixed2, k, np.asarray(np.inf), shape)
+    _store(full, out, slice(None), shape, _NO_DEST)
+    res = _build(full, fixed2, k, np.asarray(np.inf), shape, body1, body2, c)
     direction_out = np.arctan2(pcy, pcx)
     assumed = np.arctan2(ey, ex)
     derr = _wrap(direction_out - assumed)
@@ -1723,31 +2200,21 @@ def check_impulsive_assumptions(
     -------
     ImpactAssumptionCheck
     """
-    dt = check_positive(duration, "duration", "s")
-    mu = check_nonnegative(tyre_friction, "tyre_friction")
-    if mass1 is None:
-        raise InputError("mass1", None, reason="is required for the tyre-impulse bound")
-    m1 = check_positive(mass1, "mass1", "kg")
+    dt, ratio1, ratio2 = _tyre_impulse_ratios(
+        result, duration, tyre_friction, mass1, mass2, gravity
+    )
     pmag = result.impulse_magnitude
-    v1 = result.vehicle1
 
     def travel(v: VehicleImpact) -> tuple[Array, Array]:
         mean_speed = 0.5 * (v.speed_before + v.speed_after)
         mean_rate = 0.5 * (v.yaw_rate_before + v.yaw_rate_after)
         return mean_speed * dt, np.abs(mean_rate) * dt
 
-    t1, rot1 = travel(v1)
-    if result.vehicle2 is None:
-        ratio2 = t2 = rot2 = None
-    else:
-        if mass2 is None:
-            raise InputError("mass2", None, reason="is required for vehicle 2")
-        m2 = check_positive(mass2, "mass2", "kg")
-        ratio2 = mu * m2 * gravity * dt / pmag
-        t2, rot2 = travel(result.vehicle2)
+    t1, rot1 = travel(result.vehicle1)
+    t2, rot2 = (None, None) if result.vehicle2 is None else travel(result.vehicle2)
     return ImpactAssumptionCheck(
         duration=dt,
-        tyre_impulse_ratio1=mu * m1 * gravity * dt / pmag,
+        tyre_impulse_ratio1=ratio1,
         tyre_impulse_ratio2=ratio2,
         travel1=t1,
         travel2=t2,
@@ -1755,3 +2222,27 @@ def check_impulsive_assumptions(
         rotation2=rot2,
         mean_force=pmag / dt,
     )
+
+
+def _tyre_impulse_ratios(
+    result: PlanarImpact,
+    duration: ArrayLike,
+    tyre_friction: ArrayLike,
+    mass1: ArrayLike | None,
+    mass2: ArrayLike | None,
+    gravity: float,
+) -> tuple[Array, Array, Array | None]:
+    """``(Δt, ratio1, ratio2)`` of :func:`check_impulsive_assumptions` (its checks, its errors)."""
+    dt = check_positive(duration, "duration", "s")
+    mu = check_nonnegative(tyre_friction, "tyre_friction")
+    if mass1 is None:
+        raise InputError("mass1", None, reason="is required for the tyre-impulse bound")
+    m1 = check_positive(mass1, "mass1", "kg")
+    pmag = result.impulse_magnitude
+    ratio2 = None
+    if result.vehicle2 is not None:
+        if mass2 is None:
+            raise InputError("mass2", None, reason="is required for vehicle 2")
+        m2 = check_positive(mass2, "mass2", "kg")
+        ratio2 = mu * m2 * gravity * dt / pmag
+    return dt, mu * m1 * gravity * dt / pmag, ratio2

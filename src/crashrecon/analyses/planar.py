@@ -8,9 +8,10 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import model_validator
 
-from crashrecon import planar
-from crashrecon.analyses._common import v
+from crashrecon import _threads, planar
+from crashrecon.analyses._common import flag_cell, v
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
+from crashrecon.constants import STANDARD_GRAVITY
 from crashrecon.errors import CaseFileError, InputError
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table
 
@@ -110,8 +111,9 @@ def _body(case: Case, name: str, state: PlanarState, where: str) -> planar.Plana
     veh = case.vehicle(name, location=where)
     state_name = "state_1" if where == "vehicle_1" else "state_2"
     with np.errstate(over="ignore", invalid="ignore"):
-        energy = 0.5 * veh.mass * np.square(state.speed)
-    bad = ~np.isfinite(np.asarray(energy, float))
+        energy = np.asarray(0.5 * veh.mass * np.square(state.speed), float)
+    # energy >= 0, so it is finite everywhere if its maximum is (NaN makes it NaN).
+    bad = np.zeros(()) if energy.size and energy.max() < np.inf else ~np.isfinite(energy)
     if np.any(bad):  # the impact would print inf and nan as results
         raise InputError(
             f"{state_name}.speed",
@@ -140,14 +142,6 @@ def bodies(spec: PlanarImpactSpec, case: Case) -> tuple[planar.PlanarBody, plana
     return b1, _body(case, spec.vehicle_2, spec.state_2, "vehicle_2")
 
 
-def flag_cell(flag: Any) -> str:
-    """A yes/no table cell; for Monte-Carlo draws the share of "yes"."""
-    a = np.asarray(flag, dtype=bool)
-    if a.ndim == 0:
-        return "yes" if bool(a) else "no"
-    return f"yes in {a.mean():.1%} of the draws"
-
-
 def whole_cell(count: Any) -> Any:
     """An integer-valued table cell (a count, a clock hour): an int, or draws as a Value."""
     if np.ndim(count) == 0:
@@ -159,22 +153,55 @@ def _direction(vec: np.ndarray) -> np.ndarray:
     return np.arctan2(vec[..., 1], vec[..., 0])
 
 
-def vehicle_rows(r: planar.PlanarImpact) -> tuple[tuple[Any, ...], ...]:
+def _directions(r: planar.PlanarImpact) -> dict[tuple[str, str], np.ndarray]:
+    """The directions the tables show, keyed by (vehicle or "", field).
+
+    Over Monte-Carlo arrays each is an ``arctan2`` over all samples (a few ms):
+    they run as separate tasks on the core's threads (same values as serially).
+    """
+    vectors = {("", "impulse"): r.impulse}
+    for p, veh in (("1", r.vehicle1), ("2", r.vehicle2)):
+        if veh is not None:
+            for f in ("velocity_before", "velocity_after", "delta_v"):
+                vectors[p, f] = getattr(veh, f)
+    keys = list(vectors)
+    if max(np.size(a) for a in vectors.values()) < 100_000:
+        return {key: _direction(vectors[key]) for key in keys}
+    done = _threads.block_map(lambda i: _direction(vectors[keys[i]]), len(keys))
+    out = {}
+    for key, outcome in zip(keys, done, strict=True):
+        ok, value = outcome  # type: ignore[misc]
+        if not ok:
+            raise value
+        out[key] = value
+    return out
+
+
+def vehicle_rows(
+    r: planar.PlanarImpact, directions: dict[tuple[str, str], np.ndarray] | None = None
+) -> tuple[tuple[Any, ...], ...]:
     """Per-vehicle table rows (vehicle 2 column empty for an obstacle)."""
     a, b = r.vehicle1, r.vehicle2
+    dirs = _directions(r) if directions is None else directions
 
     def cells(get, kind):
         return (v(get(a), kind), None if b is None else v(get(b), kind))
 
+    def direction(f):
+        return (
+            v(dirs["1", f], "angle"),
+            None if b is None else v(dirs["2", f], "angle"),
+        )
+
     return (
         ("speed before", *cells(lambda x: x.speed_before, "speed")),
-        ("direction of travel before", *cells(lambda x: _direction(x.velocity_before), "angle")),
+        ("direction of travel before", *direction("velocity_before")),
         ("yaw rate before", *cells(lambda x: x.yaw_rate_before, "angular_velocity")),
         ("speed after", *cells(lambda x: x.speed_after, "speed")),
-        ("direction of travel after", *cells(lambda x: _direction(x.velocity_after), "angle")),
+        ("direction of travel after", *direction("velocity_after")),
         ("yaw rate after", *cells(lambda x: x.yaw_rate_after, "angular_velocity")),
         ("ΔV", *cells(lambda x: x.delta_v_magnitude, "speed")),
-        ("ΔV direction", *cells(lambda x: _direction(x.delta_v), "angle")),
+        ("ΔV direction", *direction("delta_v")),
         ("Δ yaw rate", *cells(lambda x: x.delta_yaw_rate, "angular_velocity")),
         ("PDOF (clockwise from the front)", *cells(lambda x: x.pdof, "angle")),
         (
@@ -188,11 +215,14 @@ def vehicle_rows(r: planar.PlanarImpact) -> tuple[tuple[Any, ...], ...]:
     )
 
 
-def impact_rows(r: planar.PlanarImpact) -> tuple[tuple[Any, ...], ...]:
+def impact_rows(
+    r: planar.PlanarImpact, directions: dict[tuple[str, str], np.ndarray] | None = None
+) -> tuple[tuple[Any, ...], ...]:
+    impulse_direction = _direction(r.impulse) if directions is None else directions["", "impulse"]
     return (
         ("normal closing speed at the impact point", v(r.closing_speed, "speed")),
         ("impulse on vehicle 2 |P|", v(r.impulse_magnitude, "impulse")),
-        ("direction of the impulse on vehicle 2", v(_direction(r.impulse), "angle")),
+        ("direction of the impulse on vehicle 2", v(impulse_direction, "angle")),
         ("normal impulse P_n", v(r.normal_impulse, "impulse")),
         ("tangential impulse P_t", v(r.tangential_impulse, "impulse")),
         ("impulse ratio P_t/P_n", v(r.impulse_ratio)),
@@ -212,16 +242,20 @@ def conservation_checks(
     b1: planar.PlanarBody, b2: planar.PlanarBody, r: planar.PlanarImpact
 ) -> list[Check]:
     """Momentum, angular momentum and energy checks of a planar result."""
-    p_scale = b1.mass * np.linalg.norm(b1.velocity, axis=-1) + 1.0
-    if not b2.is_fixed:
-        p_scale = p_scale + b2.mass * np.linalg.norm(b2.velocity, axis=-1)
-    lin = np.linalg.norm(r.linear_momentum_residual, axis=-1)
-    reach = np.max(np.abs(r.impact_point)) + 10.0
+    # |v| before is the vehicle's speed_before (the same sqrt(v_x² + v_y²) as
+    # np.linalg.norm); the other norms are written out the same way.
+    p_scale = b1.mass * r.vehicle1.speed_before + 1.0
+    if not b2.is_fixed and r.vehicle2 is not None:
+        p_scale = p_scale + b2.mass * r.vehicle2.speed_before
+    lin = _norm(r.linear_momentum_residual)
+    point = r.impact_point
+    reach = max(float(np.max(point)), -float(np.min(point))) + 10.0  # max |C|
     ang = np.abs(r.angular_momentum_residual)
+    tolerance = 1e-9 * p_scale
     checks = [
         Check(
             "linear momentum conserved",
-            bool(np.all(lin <= 1e-9 * p_scale)),
+            bool(np.all(lin <= tolerance)),
             v(lin, "impulse"),
             v(0.0 * lin, "impulse"),
             "1e-9 of the momentum",
@@ -229,7 +263,7 @@ def conservation_checks(
         ),
         Check(
             "angular momentum about the origin conserved",
-            bool(np.all(ang <= 1e-9 * p_scale * reach)),
+            bool(np.all(ang <= tolerance * reach)),
             v(ang, "angular_impulse"),
             v(0.0 * ang, "angular_impulse"),
             "1e-9 of momentum × distance",
@@ -243,14 +277,15 @@ def conservation_checks(
             "dissipated >= 0",
         ),
     ]
-    wc = np.linalg.norm(r.relative_velocity_at_max_compression, axis=-1)
-    w0 = np.linalg.norm(r.relative_velocity_before, axis=-1)
-    stick = ~np.asarray(r.sliding)
-    if np.any(stick):
+    sliding = np.asarray(r.sliding)
+    if not np.all(sliding):
+        stick = ~sliding
+        wc = _norm(r.relative_velocity_at_max_compression)
+        w0 = _norm(r.relative_velocity_before)
         checks.append(
             Check(
                 "full impact: common velocity of the impact points at maximum compression",
-                bool(np.all(wc[stick] <= 1e-9 * w0[stick])),
+                bool(np.all((wc <= 1e-9 * w0) | sliding)),
                 v(np.where(stick, wc, 0.0), "speed"),
                 v(0.0 * wc, "speed"),
                 "1e-9 of the approach speed",
@@ -259,29 +294,35 @@ def conservation_checks(
     return checks
 
 
+def _norm(vec: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(vec, axis=-1)`` of an ``(..., 2)`` array, bit for bit, faster."""
+    x, y = vec[..., 0], vec[..., 1]
+    return np.sqrt(x * x + y * y)
+
+
 def _assumption_check(
     spec: PlanarImpactSpec, b1: planar.PlanarBody, b2: planar.PlanarBody, r: planar.PlanarImpact
 ) -> tuple[Check, list[str]]:
-    chk = planar.check_impulsive_assumptions(
+    # The tyre-impulse ratios of planar.check_impulsive_assumptions, without the
+    # travel and rotation it also computes (not shown here).
+    _, ratio1, ratio2 = planar._tyre_impulse_ratios(
         r,
         spec.impact_duration,
         spec.tyre_friction,
         b1.mass,
         None if b2.is_fixed else b2.mass,
+        STANDARD_GRAVITY,
     )
-    ratios = [chk.tyre_impulse_ratio1]
-    if chk.tyre_impulse_ratio2 is not None:
-        ratios.append(chk.tyre_impulse_ratio2)
-    worst = np.max(np.stack(np.broadcast_arrays(*ratios)), axis=0)
+    worst = ratio1 if ratio2 is None else np.maximum(ratio1, ratio2)
+    top = float(np.max(worst))
     warnings = []
     if np.any(worst > 0.2):
         warnings.append(
-            f"tyre forces could transmit up to {float(np.max(worst)):.0%} of the impact "
+            f"tyre forces could transmit up to {top:.0%} of the impact "
             f"impulse over {float(np.mean(spec.impact_duration)):.2g} s (μ_tyre "
             f"{float(np.mean(spec.tyre_friction)):.2g}): the impulsive-impact assumption is "
             "weak; treat the post-impact velocities as approximate"
         )
-    top = float(np.max(worst))
     here = f"here {'up to ' if np.ndim(worst) else ''}{top:.3g}"
     verdict = "the impulsive assumption is weak" if top > 0.2 else "the assumption holds"
     return (
@@ -360,8 +401,9 @@ def run_planar_impact(spec: PlanarImpactSpec, case: Case) -> AnalysisOutput:
         r = planar.impact(b1, b2, c, spec.contact_plane, spec.restitution, mu)
         method = METHOD
     names = (spec.vehicle_1, spec.label_2())
-    tables.append(Table("Vehicles", ("quantity", *names), vehicle_rows(r)))
-    tables.append(Table("Impact", ("quantity", "value"), impact_rows(r)))
+    directions = _directions(r)
+    tables.append(Table("Vehicles", ("quantity", *names), vehicle_rows(r, directions)))
+    tables.append(Table("Impact", ("quantity", "value"), impact_rows(r, directions)))
     if paper is not None:
         tables.append(_paper_table(paper))
     checks = conservation_checks(b1, b2, r)
