@@ -184,9 +184,13 @@ def make_springs(rng: np.random.Generator, n: int | None) -> Callable[[], Any]:
     return call
 
 
-def make_planar(rng: np.random.Generator, n: int | None) -> Callable[[], Any]:
+def make_planar(
+    rng: np.random.Generator, n: int | None, solver: str = "impact"
+) -> Callable[[], Any]:
     """The §9 right-angle collision with scattered inputs (sticking and sliding samples)."""
     from crashrecon import planar
+
+    solve = getattr(planar, solver)
 
     m1, m2 = _u(rng, 900, 1100, n), _u(rng, 900, 1100, n)
     i1, i2 = _u(rng, 1.2, 1.4, n), _u(rng, 1.2, 1.4, n)
@@ -203,9 +207,14 @@ def make_planar(rng: np.random.Generator, n: int | None) -> Callable[[], Any]:
     def call() -> Any:
         b1 = planar.PlanarBody.from_radius_of_gyration(m1, i1, (0.0, 0.0), 0.0, _vec(v1, zero))
         b2 = planar.PlanarBody.from_radius_of_gyration(m2, i2, pos2, -math.pi / 2, _vec(zero, -v2))
-        return planar.impact(b1, b2, point, plane, restitution=k, friction=mu)
+        return solve(b1, b2, point, plane, restitution=k, friction=mu)
 
     return call
+
+
+def make_planar_velocities(rng: np.random.Generator, n: int | None) -> Callable[[], Any]:
+    """As :func:`make_planar`, with ``planar.impact_velocities`` (IMPC's set of outputs)."""
+    return make_planar(rng, n, solver="impact_velocities")
 
 
 def _runout_segment(rng: np.random.Generator, n: int | None, friction: Any) -> Any:
@@ -264,6 +273,8 @@ class Workload:
     needs: tuple[str, ...]
     make: Callable[[np.random.Generator, int | None], Callable[[], Any]]
     description: str
+    #: threads of the core's block loop (crashrecon._threads); None = its default
+    threads: int | None = None
 
 
 WORKLOADS: tuple[Workload, ...] = (
@@ -290,6 +301,33 @@ WORKLOADS: tuple[Workload, ...] = (
         ("impact", "PlanarBody"),
         make_planar,
         "§9 planar impact with rotation, restitution and friction",
+    ),
+    Workload(
+        "planar_1t",
+        "planar.impact, 1 thread",
+        "crashrecon.planar",
+        ("impact", "PlanarBody"),
+        make_planar,
+        "the same on one thread (CRASHRECON_THREADS=1)",
+        threads=1,
+    ),
+    Workload(
+        "planar_velocities",
+        "planar.impact_velocities",
+        "crashrecon.planar",
+        ("impact_velocities", "PlanarBody"),
+        make_planar_velocities,
+        "the same impacts, the outputs IMPC computes (velocities, yaw rates, ΔV, impulse, "
+        "energy loss)",
+    ),
+    Workload(
+        "planar_velocities_1t",
+        "planar.impact_velocities, 1 thread",
+        "crashrecon.planar",
+        ("impact_velocities", "PlanarBody"),
+        make_planar_velocities,
+        "the same on one thread",
+        threads=1,
     ),
     Workload(
         "runout",
@@ -391,6 +429,10 @@ def child_scaling(key: str, sizes: Sequence[int], repeats: int, seed: int) -> di
     reason = availability(w)
     if reason:
         return {"key": key, "error": reason}
+    if w.threads is not None:
+        from crashrecon._threads import set_threads
+
+        set_threads(w.threads)
     # Build and run one tiny call first so imports and caches are not timed.
     w.make(np.random.default_rng(seed), 8)()
     base = maxrss_bytes()
@@ -637,7 +679,7 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
         f"Monte Carlo: {name}; analyses {', '.join(first['analyses'])}; seed {seed}; each "
         "variant in a fresh subprocess; time of the run_monte_carlo call alone (the process "
         "adds imports and the case); peak RSS of the whole process (interpreter and imports "
-        "included). 'default' = default arguments: one worker, chunks of 250 000 samples, "
+        "included). 'default' = default arguments: one worker, chunks of 131 072 samples, "
         "one-at-a-time sensitivity study."
     )
     for r in results:
@@ -794,7 +836,7 @@ def part_throughput_and_scaling(
             "output / into a fresh array. Its growth with N is the machine's, not crashrecon's: "
             "beyond ~10⁶ the arrays leave the CPU caches, and a fresh array above glibc's largest "
             "mmap threshold (32 MiB, i.e. N > 4·10⁶) is new memory the kernel must fault in and "
-            "zero on every call. run_monte_carlo's chunks of 250 000 samples avoid both."
+            "zero on every call. run_monte_carlo's chunks of 131 072 samples avoid both."
         )
         scaling_rows.append(
             Row(
@@ -1175,8 +1217,29 @@ def part_pycrash(report: Report, per_solve: dict[str, dict[str, float]], quick: 
         f"{worst_nominal:.1e} (relative)."
     )
     t_pc = min(r["per_solve_s"] for r in matched)
-    mine_t = per_solve.get("planar")
-    _ratio_rows(report, "IMPC vs planar.impact", t_pc, mine_t, TARGET_RATIO["planar"], ratio_note)
+    eq = report.note(
+        "IMPC returns the post-impact velocities and yaw rates, the ΔVs and three energy terms; "
+        "planar.impact_velocities returns the same physical outputs (velocities, yaw rates, "
+        "|ΔV|s, impulse, energy loss) from the same model, and is the equivalent the target is "
+        "judged on. planar.impact computes some 74 outputs (PDOF and clock, the energy split, "
+        "the state at maximum compression, momentum residuals ...) and is shown for reference. "
+        "Both run the core's blocks on 2 threads by default (CRASHRECON_THREADS); the 1-thread "
+        "ratios are beside them."
+    )
+    _ratio_rows(
+        report,
+        "IMPC vs planar.impact_velocities",
+        t_pc,
+        per_solve.get("planar_velocities"),
+        TARGET_RATIO["planar"],
+        f"{ratio_note}{eq}",
+    )
+    for key, label in (
+        ("planar_velocities_1t", "IMPC vs planar.impact_velocities, 1 thread"),
+        ("planar", "IMPC vs planar.impact (all outputs)"),
+        ("planar_1t", "IMPC vs planar.impact (all outputs), 1 thread"),
+    ):
+        _ratio_rows(report, label, t_pc, per_solve.get(key), None, ratio_note)
 
     # --- SDOF: pycrash.SDOF_Model vs crashrecon.springs.two_vehicles
     worst_default, worst_rich = 0.0, 0.0
@@ -1230,7 +1293,7 @@ def _ratio_rows(
     label: str,
     t_pycrash: float,
     mine: dict[str, float] | None,
-    target: float,
+    target: float | None,
     marker: str,
 ) -> None:
     if mine is None:
@@ -1250,8 +1313,8 @@ def _ratio_rows(
         f"pycrash {fmt_time(t_pycrash)}/solve; crashrecon {fmt_time(mine['vector'])}/sample "
         f"vectorised, {fmt_time(mine['scalar'])} scalar → ratio {r_vec:,.3g}× vectorised, "
         f"{r_sca:,.3g}× scalar",
-        f"≥ {target:g}× (vectorised)",
-        verdict(r_vec >= target),
+        f"≥ {target:g}× (vectorised)" if target else "",
+        verdict(r_vec >= target) if target else "",
     )
 
 

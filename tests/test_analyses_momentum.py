@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 from crashrecon import momentum
 from crashrecon.case import load_case_text
 from crashrecon.cli import app
+from crashrecon.display import format_cell
 from crashrecon.errors import CaseFileError
 from crashrecon.solve import run_case
 
@@ -269,12 +270,12 @@ def test_tables_keep_totals_out_of_the_vehicle_columns_and_distances_positive():
     assert float(line.line_offset) < 0  # this case: the signed offset is negative
     gap = {r[0]: r[1] for r in tables["Angular momentum: do both yaw changes give one line?"].rows}
     assert gap["distance between the two lines"].si == pytest.approx(abs(float(line.line_offset)))
-    assert gap["one line within the tolerance"] == "yes"
+    assert format_cell(gap["one line within the tolerance"], "si") == "yes"
     for check in out.checks:  # "vs -0 m": the expected zero must be +0
         if check.expected is not None and np.all(np.asarray(check.expected.si) == 0):
             assert not np.any(np.signbit(check.expected.si)), check.name
     cond = {r[0]: r[1] for r in tables["Conditioning"].rows}
-    assert cond["ill-conditioned"] == "no"
+    assert format_cell(cond["ill-conditioned"], "si") == "no"
 
 
 def test_negative_speed_message_speaks_to_case_files():

@@ -12,6 +12,7 @@ from crashrecon import planar
 from crashrecon.case import load_case_text
 from crashrecon.cli import app
 from crashrecon.constants import TECHNICAL_MASS_UNIT
+from crashrecon.display import format_cell
 from crashrecon.errors import CaseFileError
 from crashrecon.solve import examples, run_case
 
@@ -227,7 +228,8 @@ def test_counts_and_flags_are_shown_as_integers_and_words():
     s9 = _out("seed-s9-right-angle")
     clock = _rows(s9["complete-impact"], "Vehicles")["PDOF clock (SAE J224)"]
     assert clock == (11, 2) and all(type(c) is int for c in clock)
-    assert _rows(s9["complete-impact"], "Impact")["sliding impact (no: full impact)"] == ("no",)
+    (sliding,) = _rows(s9["complete-impact"], "Impact")["sliding impact (no: full impact)"]
+    assert sliding.kind == "flag" and format_cell(sliding, "si") == "no"
     (iterations,) = _rows(
         s9["paper-procedure"], "The paper's procedure: assumed impulse direction"
     )["direction updates (iterations)"]
@@ -235,7 +237,8 @@ def test_counts_and_flags_are_shown_as_integers_and_words():
         type(iterations) is int and iterations == s9["paper-procedure"].result["paper"].iterations
     )
     slide = _out("planar-sideswipe-sliding")["sideswipe"]
-    assert _rows(slide, "Impact")["sliding impact (no: full impact)"] == ("yes",)
+    (sliding,) = _rows(slide, "Impact")["sliding impact (no: full impact)"]
+    assert format_cell(sliding, "si") == "yes"
 
 
 def test_tyre_impulse_check_states_a_criterion():

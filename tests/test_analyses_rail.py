@@ -13,6 +13,7 @@ from crashrecon import rail, runout
 from crashrecon.case import load_case_text
 from crashrecon.cli import app
 from crashrecon.constants import KILOPOND, TECHNICAL_MASS_UNIT
+from crashrecon.display import format_cell
 from crashrecon.errors import CaseFileError
 from crashrecon.solve import examples, run_case
 
@@ -147,7 +148,7 @@ def test_within_the_tested_speed_is_stated_the_right_way_round():
     assert given > need
     tables = {t.title: t for t in out.tables}
     const = {r[0]: r[1] for r in tables["Train speed from a constant sliding resistance"].rows}
-    assert const["train within the tested speed"] == "no"
+    assert format_cell(const["train within the tested speed"], "si") == "no"
     assert out.result["from_sliding_resistance"].train_speed > 15 / 3.6
     note = tables["Energy balance with constant forces (§13, Fig. 14)"].note
     assert "at most the required value" in note and "at least" not in note

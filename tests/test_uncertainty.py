@@ -422,3 +422,13 @@ def test_unknown_output_paths_fail_before_the_run():
     extra = "outputs: [nope.closing_speed]"
     with pytest.raises(CaseFileError, match="no analysis named 'nope'"):
         run_monte_carlo(_case(extra=extra), 1_000_000, seed=1)
+
+
+def test_cli_chunk_size_defaults_to_the_runners():
+    import inspect
+
+    from crashrecon import cli
+    from crashrecon.uncertainty import DEFAULT_CHUNK
+
+    assert inspect.signature(cli.solve).parameters["chunk_size"].default == DEFAULT_CHUNK
+    assert f"sensitivity, {DEFAULT_CHUNK:_}, console" in inspect.getsource(cli)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,12 @@ class Result:
     plain floats or numpy arrays in SI units (the docstring of each subclass
     names the unit of every field).
     """
+
+    #: Quantity kinds (:data:`crashrecon.units.KINDS`) of fields that no table of
+    #: the analysis shows, for the Monte-Carlo statistics; ``None`` marks a field
+    #: that is not summarised (a re-expression of another field in other units).
+    #: Not annotated, so that it is no dataclass field (not even a ClassVar one).
+    field_kinds = MappingProxyType({})
 
     def to_dict(self) -> dict[str, Any]:
         """All fields as JSON-serialisable builtins (SI units)."""

@@ -286,7 +286,7 @@ def solve(
     sensitivity: SensitivityOpt = "oat",
     chunk_size: Annotated[
         int, typer.Option("--chunk-size", help="Monte Carlo: samples per vectorised call.")
-    ] = 250_000,
+    ] = 131_072,  # uncertainty.DEFAULT_CHUNK (a test keeps them equal)
 ) -> None:
     """Solve every analysis of a case file and print the results."""
     from crashrecon.solve import results_document, run_case
@@ -328,7 +328,7 @@ def _report_text(case, units, samples, seed, sensitivity, stamp, console) -> str
     extra = []
     samples = samples if samples is not None else case.samples
     if samples is not None:
-        mc = _monte_carlo(case, samples, seed, 1, None, sensitivity, 250_000, console)
+        mc = _monte_carlo(case, samples, seed, 1, None, sensitivity, 131_072, console)
         extra.append(monte_carlo_section(mc, case, units))
     return build_report(case, run_case(case), units, timestamp=stamp, extra_sections=extra)
 

@@ -52,7 +52,7 @@ __all__ = [
     "sobol_indices",
 ]
 
-DEFAULT_CHUNK = 250_000
+DEFAULT_CHUNK = 131_072  # 2¹⁷: the arrays of a chunk stay in the CPU caches
 
 
 # ---------------------------------------------------------------------------
@@ -232,11 +232,12 @@ class _Stream:
         self.inside: list[list[np.ndarray]] = [[], [], []]
 
     def add(self, values: np.ndarray) -> None:
-        a = np.asarray(values, dtype=float)
+        a = np.asarray(values)
         if self.windows is None:
-            self._start(a[np.isfinite(a)])
+            first = np.asarray(a, dtype=float)
+            self._start(first[np.isfinite(first)])
         for start in range(0, a.size, _BLOCK):  # temporaries stay in the CPU cache
-            self._add_block(np.ascontiguousarray(a[start : start + _BLOCK]))
+            self._add_block(np.ascontiguousarray(a[start : start + _BLOCK], dtype=float))
 
     def _start(self, a: np.ndarray) -> None:
         """Reference angle, shift and percentile windows from the first finite values."""
@@ -266,10 +267,11 @@ class _Stream:
     def _unwrap(self, a: np.ndarray) -> np.ndarray:
         """The angles shifted by whole turns into [ref − π, ref + π)."""
         ref = self.ref
+        if a.size and ref - math.pi <= a.min() and a.max() < ref + math.pi:
+            return a  # the usual case for concentrated angles: nothing to shift
         x = a - ref
-        out = np.abs(x) >= math.pi
-        if out.any():  # rare for concentrated angles: the remainder is slow
-            x[out] = np.remainder(x[out] + math.pi, 2 * math.pi) - math.pi
+        out = ~((x >= -math.pi) & (x < math.pi))  # NaN stays NaN either way
+        x[out] = np.remainder(x[out] + math.pi, 2 * math.pi) - math.pi
         x += ref
         return x
 
@@ -337,6 +339,24 @@ class _Stream:
 
 def _is_per_sample(x: Any, n: int) -> bool:
     return isinstance(x, np.ndarray) and x.ndim >= 1 and x.shape[0] == n
+
+
+def _declared_kinds(obj: Any, prefix: str, out: dict[str, str | None] | None = None):
+    """Kinds that result classes declare for their fields (``Result.field_kinds``)."""
+    out = {} if out is None else out
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        declared = getattr(type(obj), "field_kinds", {})
+        for f in dataclasses.fields(obj):
+            if f.name in declared:
+                out[f"{prefix}.{f.name}"] = declared[f.name]
+            _declared_kinds(getattr(obj, f.name), f"{prefix}.{f.name}", out)
+    elif isinstance(obj, dict):
+        for k, v in obj.items():
+            _declared_kinds(v, f"{prefix}.{k}", out)
+    elif isinstance(obj, (tuple, list)):
+        for i, v in enumerate(obj):
+            _declared_kinds(v, f"{prefix}.{i}", out)
+    return out
 
 
 def _walk_arrays(obj: Any, prefix: str, found: dict[int, tuple[np.ndarray, str]], n: int):
@@ -434,8 +454,11 @@ class _Tracker:
             for val in (check.measured, check.expected):
                 if val is not None and isinstance(val.si, np.ndarray):
                     cell_kinds.setdefault(id(val.si), val.kind)
+        declared = _declared_kinds(out.result, self.name)
         for k, (arr, path) in found.items():
-            kind = field_kinds.get(path) or cell_kinds.get(k, "si")
+            if path in declared and declared[path] is None:
+                continue  # not a quantity to summarise
+            kind = field_kinds.get(path) or declared.get(path) or cell_kinds.get(k, "si")
             self.kinds[k] = kind
             if arr.ndim == 1 and arr.dtype.kind in "fiub":
                 self.streams[k] = _Stream(kind)
@@ -819,16 +842,29 @@ def _stats_of(arr: np.ndarray, path: str, kind: str) -> OutputStats:
 # The run
 
 
-def _chunk_job(case: Case, names: list[str], n: int, seed_seq: np.random.SeedSequence):
-    """One chunk: draw, run every analysis on arrays; the valid pieces and masks."""
+def _chunk_job(
+    case: Case,
+    names: list[str],
+    n: int,
+    seed_seq: np.random.SeedSequence,
+    n_threads: int | None = None,
+):
+    """One chunk: draw, run every analysis on arrays; the valid pieces and masks.
+
+    ``n_threads=1`` in pool and cluster workers: several processes already share
+    the cores, and threads of the core's block loop on top would oversubscribe them.
+    """
+    from crashrecon._threads import threads
+
     values = sample_inputs(case, n, np.random.default_rng(seed_seq))
     results = {}
-    for name in names:
-        pieces, reasons = _run_vectorised(case, name, values, np.arange(n))
-        mask = np.zeros(n, dtype=bool)
-        for idx, _ in pieces:
-            mask[idx] = True
-        results[name] = (pieces, mask, reasons)
+    with threads(n_threads):
+        for name in names:
+            pieces, reasons = _run_vectorised(case, name, values, np.arange(n))
+            mask = np.zeros(n, dtype=bool)
+            for idx, _ in pieces:
+                mask[idx] = True
+            results[name] = (pieces, mask, reasons)
     return values, results
 
 
@@ -967,7 +1003,7 @@ def run_monte_carlo(
     try:
         if client is not None:
             futures = [
-                client.submit(_chunk_job, case, names, sizes[i], streams[i], pure=False)
+                client.submit(_chunk_job, case, names, sizes[i], streams[i], 1, pure=False)
                 for i in range(n_chunks)
             ]
             from dask.distributed import as_completed
@@ -981,7 +1017,7 @@ def run_monte_carlo(
 
             with ProcessPoolExecutor(max_workers=workers) as pool:
                 futs = {
-                    pool.submit(_chunk_job, case, names, sizes[i], streams[i]): i
+                    pool.submit(_chunk_job, case, names, sizes[i], streams[i], 1): i
                     for i in range(n_chunks)
                 }
                 try:

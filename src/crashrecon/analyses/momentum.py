@@ -8,8 +8,7 @@ import numpy as np
 from pydantic import model_validator
 
 from crashrecon import momentum
-from crashrecon.analyses._common import v
-from crashrecon.analyses.planar import flag_cell
+from crashrecon.analyses._common import flag_cell, v
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.errors import InputError, NoSolutionError
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table

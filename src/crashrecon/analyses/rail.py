@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import model_validator
 
 from crashrecon import rail
-from crashrecon.analyses._common import v
+from crashrecon.analyses._common import flag_cell, v
 from crashrecon.analyses.runout import FrictionChoice, _Dict
 from crashrecon.case import AnalysisSpec, Case, Quantity, register_analysis
 from crashrecon.constants import STANDARD_GRAVITY
@@ -92,13 +92,6 @@ WITHIN_NOTE = (
     "train was within the tested speed only if the true (path-mean) sliding resistance was at "
     "most the required value."
 )
-
-
-def _share(mask: Any) -> str:
-    a = np.asarray(mask, dtype=bool)
-    if a.ndim == 0:
-        return "yes" if bool(a) else "no"
-    return f"yes in {a.mean():.1%} of the draws"
 
 
 def _mean_friction(friction: Any) -> Any:
@@ -253,7 +246,7 @@ def run_rail_crossing(spec: RailCrossingSpec, case: Case) -> AnalysisOutput:
             rows.append(
                 (
                     "train within the tested speed",
-                    _share(implied.train_speed <= spec.train_speed * (1 + 1e-12)),
+                    flag_cell(implied.train_speed <= spec.train_speed * (1 + 1e-12)),
                 )
             )
         tables.append(
@@ -312,7 +305,7 @@ def run_rail_crossing(spec: RailCrossingSpec, case: Case) -> AnalysisOutput:
             result["runout_at_tested_speed"] = at
             rows += [
                 ("run-out distance at the tested speed", v(at.distance, "length")),
-                ("train within the tested speed", _share(at.distance >= spec.distance)),
+                ("train within the tested speed", flag_cell(at.distance >= spec.distance)),
             ]
             checks.append(
                 Check(
