@@ -1,7 +1,9 @@
 """Throughput of the run-out solvers (crashrecon.runout, crashrecon.rail).
 
 Run: ``python benchmarks/bench_runout.py [N]`` (default N = 1 000 000). Prints
-a table; nothing is asserted (speed goals are read, not tested).
+a table; nothing is asserted (speed goals are read, not tested). The peak
+column is the largest memory numpy held during one call beyond what was held
+before it (tracemalloc), per sample: the result arrays and the temporaries.
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+import tracemalloc
 from collections.abc import Callable
 
 import numpy as np
@@ -24,6 +27,17 @@ def timed(fn: Callable[[], object], repeat: int = 3) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def peak_bytes(fn: Callable[[], object]) -> int:
+    """Peak of the memory traced during one call, over what was traced before it."""
+    tracemalloc.start()
+    base = tracemalloc.get_traced_memory()[0]
+    tracemalloc.reset_peak()
+    fn()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak - base
 
 
 def main(n: int = 1_000_000) -> None:
@@ -108,13 +122,18 @@ def main(n: int = 1_000_000) -> None:
         ),
     ]
     print(f"crashrecon run-out benchmarks (N = {n:,})")
-    print(f"{'case':<48} {'samples':>10} {'time':>10} {'per sample':>12} {'samples/s':>12}")
-    print("-" * 96)
+    print(
+        f"{'case':<48} {'samples':>10} {'time':>10} {'per sample':>12} {'samples/s':>12}"
+        f" {'peak/sample':>12}"
+    )
+    print("-" * 109)
     for name, count, fn in cases:
         t = timed(fn, repeat=1 if count == 1 and "brentq" in name else 3)
         per = t / count
+        peak = peak_bytes(fn) / count
         print(
             f"{name:<48} {count:>10,} {t * 1e3:>8.1f}ms {per * 1e6:>10.3f}µs {count / t:>12,.0f}"
+            f" {peak:>10,.0f} B"
         )
 
 

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from crashrecon import runout
 from crashrecon.case import load_case_text
 from crashrecon.cli import app
 from crashrecon.constants import KILOPOND
-from crashrecon.errors import CaseFileError
+from crashrecon.errors import CaseFileError, CrashReconError
 from crashrecon.solve import examples, run_case
 
 MKP = KILOPOND
@@ -228,3 +231,138 @@ def test_weight_warning_mentions_the_paper_rounding_only_when_small(weight, roun
     assert ("rounds G to 1000 kp" in warning) is rounding
     assert f"{float(weight.split()[0]) / 1200 - 1:+.1%}" in warning
     assert not [w for w in _only(CASE).warnings if "off mass·g" in w]  # no weight given
+
+
+# ----------------------------------------------------------------------------- fast paths
+MC_CASE = """
+title: t
+units: technical
+vehicles:
+  car1:
+    mass: {normal: {mean: "100 kp*s^2/m", sd: "3 kp*s^2/m"}}
+    radius_of_gyration: {uniform: {low: "1.2 m", high: "1.4 m"}}
+  car2:
+    mass: "100 kp*s^2/m"
+    radius_of_gyration: "1.3 m"
+analyses:
+  - type: runout_energy_balance
+    name: rb
+    runouts:
+      - vehicle: car1
+        speed_before: "12 m/s"
+        velocity_after: ["6.0 m/s", {uniform: {low: "1.7 m/s", high: "1.9 m/s"}}]
+        yaw_rate_after: "2.17 rad/s"
+        weight: "1000 kp"
+        segments:
+          - rolling_distance: "8.8 m"
+            sideslip_distance: {uniform: {low: "2.6 m", high: "3.2 m"}}
+            friction: {uniform: {low: 0.30, high: 0.40}}
+            rolling_resistance: {uniform: {low: 0.01, high: 0.02}}
+            rotation_arc: "3.5 m"
+      - vehicle: car2
+        speed_before: "8 m/s"
+        velocity_after: ["6.0 m/s", "6.17 m/s"]
+        segments:
+          - length: {uniform: {low: "6 m", high: "7 m"}}
+            slip_angle: "45 deg"
+            friction: 0.38
+            kerb_height: "0.15 m"
+          - length: "0 m"
+            slip_angle: "SLIP"
+            friction: {uniform: {low: 0.3, high: 0.4}}
+            rotation_arc: "1.95 m"
+            kerb_loss: {uniform: {low: "0 m*kp", high: "20 m*kp"}}
+"""
+
+
+def _flat(x, path="out", acc=None):
+    """Every number, string and array of an analysis output, by path."""
+    from crashrecon.output import AnalysisOutput, Check, Table, Value
+
+    acc = {} if acc is None else acc
+    if isinstance(x, AnalysisOutput):
+        for name in ("result", "tables", "checks", "warnings", "title"):
+            _flat(getattr(x, name), f"{path}.{name}", acc)
+    elif isinstance(x, (Table, Value, Check)) or dataclasses.is_dataclass(x):
+        for f in dataclasses.fields(x):
+            _flat(getattr(x, f.name), f"{path}.{f.name}", acc)
+    elif isinstance(x, dict):
+        for k, val in x.items():
+            _flat(val, f"{path}[{k!r}]", acc)
+    elif isinstance(x, (tuple, list)):
+        for k, val in enumerate(x):
+            _flat(val, f"{path}[{k}]", acc)
+    elif isinstance(x, (np.ndarray, np.generic)):
+        acc[path] = (type(x).__name__, x.dtype.str, np.shape(x), np.asarray(x).tobytes())
+    else:
+        acc[path] = x
+    return acc
+
+
+def _outcome(run, spec, sub):
+    try:
+        return _flat(run(spec, sub))
+    except CrashReconError as exc:  # the same error, the same samples marked
+        mask = getattr(exc, "mask", None)
+        return {"error": (type(exc), str(exc), None if mask is None else mask.tobytes())}
+
+
+@pytest.mark.parametrize("slip", ["30 deg", "0 deg"])  # 0°: the extension never stops
+@pytest.mark.parametrize("n", [1, 7, 5000])
+def test_monte_carlo_arrays_give_what_the_general_paths_give(monkeypatch, n, slip):
+    # the adapter's fast paths on arrays (runout._balance_arrays, the kernels of the core,
+    # the shared input ranges) against the general paths of the core, bit for bit
+    import contextlib
+
+    from crashrecon.case import analysis_types
+    from crashrecon.uncertainty import sample_inputs, substitute
+
+    case = load_case_text(MC_CASE.replace("SLIP", slip), "yaml")
+    sub = substitute(case, sample_inputs(case, n, np.random.default_rng(n)))
+    spec = sub.analyses[0]
+    run = analysis_types()[spec.type].run
+    fast = _outcome(run, spec, sub)
+    monkeypatch.setattr(runout, "_backward_fast", lambda *a, **k: None)
+    monkeypatch.setattr(runout, "_forward_fast", lambda *a, **k: None)
+    monkeypatch.setattr(runout, "_same_arrays", contextlib.nullcontext)
+    general = _outcome(run, spec, sub)
+    assert fast.keys() == general.keys()
+    assert [k for k in fast if fast[k] != general[k]] == []
+    assert ("error" in fast) == (slip == "0 deg" and n > 1)
+
+
+@given(st.data())
+@settings(max_examples=100, deadline=None)
+def test_check_helpers_equal_the_numpy_expressions(data):
+    from crashrecon.analyses import runout as adapter
+
+    n = data.draw(st.sampled_from([1, 3, 40_000, 70_001]))
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    specials = [0.0, -0.0, 1e-9, np.nan, np.inf, -np.inf, -1.0]
+
+    def arr(scale):
+        a = rng.uniform(0.5, 1.5, n) * scale
+        for _ in range(data.draw(st.integers(0, 3))):
+            a[rng.integers(n)] = data.draw(st.sampled_from(specials))
+        return a
+
+    path = arr(10.0)
+    near = path * (1 + rng.choice([0.0, 1e-7, 1e-5], n))
+    with np.errstate(invalid="ignore"):
+        assert adapter._ends_at(near, path) == bool(
+            np.all(np.abs(near - path) <= 1e-6 * np.maximum(path, 1e-9))
+        )
+        e0 = arr(1e5)
+        x = e0 * (1 + rng.choice([0.0, 1e-13, 1e-11], n))
+        assert adapter._allclose(x, e0, 1e-12) == bool(np.allclose(x, e0, rtol=1e-12))
+        z = np.zeros(n)
+        z[rng.integers(n)] = data.draw(st.sampled_from(specials))
+        assert adapter._all_zero(z) == bool(np.all(z == 0))
+        rel = arr(0.01) * rng.choice([-1, 1], n)
+        tol = data.draw(st.sampled_from([0.05, 0.011, 1e-9]))
+        assert adapter._all_within(rel, tol) == bool(np.all(np.abs(rel) <= tol))
+    work, mass = np.abs(arr(1e4)), rng.uniform(900, 1100, n)
+    work[~np.isfinite(work)] = 1.0
+    end = data.draw(st.sampled_from([0.0, -0.0, 1.5]))
+    got, want = adapter._plus_kinetic(work, mass, end), work + 0.5 * mass * end**2
+    assert got is not work and got.tobytes() == want.tobytes()

@@ -68,9 +68,12 @@ Surface* (the exponential fall of wet friction with slip speed used by
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import math
-from collections.abc import Callable, Sequence
+import weakref
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeAlias
 
@@ -89,7 +92,7 @@ from crashrecon._checks import (
 )
 from crashrecon._result import Result
 from crashrecon.constants import STANDARD_GRAVITY
-from crashrecon.errors import ConvergenceError, InputError, NoSolutionError
+from crashrecon.errors import ConvergenceError, CrashReconError, InputError, NoSolutionError
 
 __all__ = [
     "CollisionEnergyBalance",
@@ -140,22 +143,160 @@ KMH = 1.0 / 3.6
 SHARED_NODES = 4097
 #: Grid nodes per sample when the law itself varies from sample to sample.
 ROW_NODES = 1025
-#: Upper bound of grid cells held in memory at once (rows × nodes).
-_CHUNK_CELLS = 1 << 21
+#: Upper bound of grid cells held in memory at once (rows × nodes): 64 rows of
+#: ROW_NODES, tables of 512 KiB that stay in the cache (a workspace of a few MiB).
+_CHUNK_CELLS = 1 << 16
+#: The rows of per-sample grids are independent, so the chunk size changes no number;
+#: only which offending sample an error reports first may depend on it: where a chunk
+#: raises, the quadrature is run again in chunks of this many cells (the reference).
+_ERROR_CHUNK_CELLS = 1 << 21
 
 
 # --------------------------------------------------------------------------- helpers
 def _store(arr: Array) -> float | Array:
-    """Scalars as Python floats (readable reprs), arrays as read-only copies."""
+    """Scalars as Python floats (readable reprs), arrays as read-only copies.
+
+    An array that is already read-only and owns its data (a stored field of
+    another segment, or one made here) is kept as it is: nobody can change it.
+    """
     if arr.ndim == 0:
         return float(arr)
+    if arr.dtype == np.float64 and arr.base is None and not arr.flags.writeable:
+        return arr
     out = np.array(arr, dtype=float)
     out.setflags(write=False)
     return out
 
 
+def _frozen(arr: Any) -> Any:
+    """A fresh array made read-only (so that :func:`_store` need not copy it)."""
+    if isinstance(arr, np.ndarray) and arr.ndim:
+        arr.setflags(write=False)
+    return arr
+
+
+def _into(op: Any, owned: Any, y: Any = None) -> Any:
+    """``op(owned, y)`` (or ``op(owned)``), in place when ``owned`` is an array made by the
+    caller and the result has its shape; else a new array, as ``op`` would give."""
+    if y is None:
+        return op(owned, out=owned) if _owned(owned) else op(owned)
+    if _owned(owned) and (np.ndim(y) == 0 or np.shape(y) == owned.shape):
+        return op(owned, y, out=owned)
+    return op(owned, y)
+
+
+def _owned(x: Any) -> bool:
+    return type(x) is np.ndarray and x.ndim > 0 and x.flags.writeable
+
+
+def _any_negative(x: Any) -> bool:
+    """``np.any(x < 0)``; one reduction decides the usual case."""
+    return bool(np.size(x)) and not np.min(x) >= 0 and bool(np.any(x < 0))
+
+
+def _exceeds(x: Any, y: Any, factor: float) -> bool:
+    """``np.any(x > y * factor)``, in blocks for 1-D arrays of one length."""
+    if np.ndim(x) != 1 or np.shape(x) != np.shape(y):
+        return bool(np.any(x > y * factor))
+    step = 1 << 15
+    return any(
+        bool(np.any(x[s : s + step] > y[s : s + step] * factor)) for s in range(0, x.size, step)
+    )
+
+
+def _max_of(x: Any) -> float:
+    """Largest element (a number as it is); for checked, finite inputs."""
+    if not np.size(x):
+        return 0.0
+    return _range(x)[1] if isinstance(x, np.ndarray) and x.ndim else float(np.max(x))
+
+
+# Input checks of large arrays: two reductions (min, max) and no temporaries decide the
+# usual case; anything else goes through the shared check, which raises with the field,
+# the value, the valid range and the mask of the offending samples.
+_FAST_CHECK_SIZE = 256
+#: Within :func:`_same_arrays`: id -> (array, min, max) of the arrays checked so far.
+_RANGES: contextvars.ContextVar[dict[int, tuple[Array, float, float]] | None] = (
+    contextvars.ContextVar("crashrecon_runout_ranges", default=None)
+)
+
+
+@contextlib.contextmanager
+def _same_arrays() -> Iterator[None]:
+    """Within: each array's min and max are found once, however often it is checked.
+
+    For a caller (the run-out adapter) that passes the same arrays to several
+    functions and changes none of them in place meanwhile.
+    """
+    token = _RANGES.set({})
+    try:
+        yield
+    finally:
+        _RANGES.reset(token)
+
+
+def _range(arr: Array) -> tuple[float, float]:
+    """(min, max) of a non-empty array (NaN if it holds one)."""
+    memo = _RANGES.get()
+    if memo is not None:
+        hit = memo.get(id(arr))
+        if hit is not None and hit[0] is arr:
+            return hit[1], hit[2]
+    lo, hi = float(arr.min()), float(arr.max())
+    if memo is not None:
+        memo[id(arr)] = (arr, lo, hi)
+    return lo, hi
+
+
+def _same_range(source: Any, copy: Any) -> None:
+    """``copy`` holds the values of ``source``: it has its (min, max) too."""
+    memo = _RANGES.get()
+    if memo is not None and isinstance(copy, np.ndarray) and copy is not source:
+        hit = memo.get(id(source))
+        if hit is not None and hit[0] is source:
+            memo[id(copy)] = (copy, hit[1], hit[2])
+
+
+def _fast(arr: Array, ok: Callable[[float, float], bool]) -> bool:
+    return arr.size >= _FAST_CHECK_SIZE and ok(*_range(arr))
+
+
+def _nonnegative(value: ArrayLike, field_name: str, unit: str = "") -> Array:
+    """:func:`check_nonnegative`, with the fast path for large arrays."""
+    arr = as_float_array(value, field_name)
+    if _fast(arr, lambda lo, hi: lo >= 0 and hi < math.inf):
+        return arr
+    return check_nonnegative(arr, field_name, unit)
+
+
+def _positive(value: ArrayLike, field_name: str, unit: str = "") -> Array:
+    """:func:`check_positive`, with the fast path for large arrays."""
+    arr = as_float_array(value, field_name)
+    if _fast(arr, lambda lo, hi: lo > 0 and hi < math.inf):
+        return arr
+    return check_positive(arr, field_name, unit)
+
+
+def _finite(value: ArrayLike, field_name: str) -> Array:
+    """:func:`check_finite`, with the fast path for large arrays."""
+    arr = as_float_array(value, field_name)
+    if _fast(arr, lambda lo, hi: math.isfinite(lo) and math.isfinite(hi)):
+        return arr
+    return check_finite(arr, field_name)
+
+
+def _fraction(value: ArrayLike, field_name: str) -> Array:
+    """:func:`check_in_range` on [0, 1], with the fast path for large arrays."""
+    arr = as_float_array(value, field_name)
+    if _fast(arr, lambda lo, hi: lo >= 0 and hi <= 1):
+        return arr
+    return check_in_range(arr, field_name, 0.0, 1.0)
+
+
 def _check_length(value: ArrayLike, field_name: str, allow_inf: bool = False) -> Array:
     arr = as_float_array(value, field_name)
+    if _fast(arr, lambda lo, hi: lo >= 0 and (allow_inf or hi < math.inf)):
+        return arr
     ok = arr >= 0 if allow_inf else np.isfinite(arr) & (arr >= 0)
     if not np.all(ok):
         bad = arr[~ok] if arr.ndim else arr
@@ -207,8 +348,8 @@ class FrictionCurve:
     friction: Array
 
     def __post_init__(self) -> None:
-        v = check_nonnegative(self.speeds, "friction_curve.speeds", "m/s")
-        mu = check_nonnegative(self.friction, "friction_curve.friction")
+        v = _nonnegative(self.speeds, "friction_curve.speeds", "m/s")
+        mu = _nonnegative(self.friction, "friction_curve.friction")
         if v.ndim != 1 or mu.shape != v.shape or v.size < 2:
             raise InputError(
                 "friction_curve",
@@ -274,9 +415,9 @@ class ExponentialFriction:
     max_friction: float = math.inf
 
     def __post_init__(self) -> None:
-        check_nonnegative(self.friction_at_reference, "friction_at_reference")
-        check_positive(self.speed_constant, "speed_constant", "m/s")
-        check_nonnegative(self.reference_speed, "reference_speed", "m/s")
+        _nonnegative(self.friction_at_reference, "friction_at_reference")
+        _positive(self.speed_constant, "speed_constant", "m/s")
+        _nonnegative(self.reference_speed, "reference_speed", "m/s")
         check_positive_or_inf(self.max_friction, "max_friction")
 
     def __call__(self, speed: ArrayLike) -> Array:
@@ -348,7 +489,7 @@ def _is_function(friction: Any) -> bool:
 def _evaluate(fn: Any, speed: Array, field_name: str) -> Array:
     """Evaluate a friction function and check its output (finite, >= 0, right shape)."""
     if not _is_function(fn):
-        return np.broadcast_to(check_nonnegative(fn, field_name), speed.shape)
+        return np.broadcast_to(_nonnegative(fn, field_name), speed.shape)
     try:
         mu = np.asarray(fn(speed), dtype=float)
     except (TypeError, ValueError) as exc:
@@ -378,7 +519,7 @@ def _normalise_friction(friction: Any, field_name: str) -> tuple[Array | None, A
     """(constant μ array, None) or (None, function of speed)."""
     if _is_function(friction):
         return None, friction
-    return check_nonnegative(friction, field_name), None
+    return _nonnegative(friction, field_name), None
 
 
 # --------------------------------------------------------------------------- closed forms
@@ -412,16 +553,16 @@ def effective_drag_factor(
     Array
         Drag factor f (dimensionless): deceleration on the level is ``f g``.
     """
-    mu = check_nonnegative(friction, "friction")
-    mur = check_nonnegative(rolling_resistance, "rolling_resistance")
-    beta = check_finite(slip_angle, "slip_angle")
-    lam = check_in_range(locked_fraction, "locked_fraction", 0.0, 1.0)
+    mu = _nonnegative(friction, "friction")
+    mur = _nonnegative(rolling_resistance, "rolling_resistance")
+    beta = _finite(slip_angle, "slip_angle")
+    lam = _fraction(locked_fraction, "locked_fraction")
     return lam * mu + (1.0 - lam) * (mu * np.abs(np.sin(beta)) + mur * np.abs(np.cos(beta)))
 
 
 def _skid_deceleration(drag_factor: ArrayLike, grade: ArrayLike, gravity: float) -> Array:
-    f = check_nonnegative(drag_factor, "drag_factor")
-    g = check_finite(grade, "grade")
+    f = _nonnegative(drag_factor, "drag_factor")
+    g = _finite(grade, "grade")
     cos_t, sin_t = _grade_trig(g)
     return gravity * (f * cos_t + sin_t)
 
@@ -469,7 +610,7 @@ def skid_speed(
         reached.
     """
     s = _check_length(distance, "distance")
-    ve = check_nonnegative(end_speed, "end_speed", "m/s")
+    ve = _nonnegative(end_speed, "end_speed", "m/s")
     a = _skid_deceleration(drag_factor, grade, gravity)
     if np.any((a <= 0) & (ve == 0) & (s > 0)):
         raise NoSolutionError(
@@ -499,8 +640,8 @@ def skid_distance(
         ``a <= 0`` (the body would never stop or slow down), or
         ``end_speed > speed``.
     """
-    v = check_nonnegative(speed, "speed", "m/s")
-    ve = check_nonnegative(end_speed, "end_speed", "m/s")
+    v = _nonnegative(speed, "speed", "m/s")
+    ve = _nonnegative(end_speed, "end_speed", "m/s")
     a = _skid_deceleration(drag_factor, grade, gravity)
     if np.any((a <= 0) & (v > ve)):
         raise NoSolutionError(
@@ -530,10 +671,10 @@ def skid_drag_factor(
     InputError
         Distance not > 0.
     """
-    v = check_nonnegative(speed, "speed", "m/s")
-    ve = check_nonnegative(end_speed, "end_speed", "m/s")
-    s = check_positive(distance, "distance", "m")
-    cos_t, sin_t = _grade_trig(check_finite(grade, "grade"))
+    v = _nonnegative(speed, "speed", "m/s")
+    ve = _nonnegative(end_speed, "end_speed", "m/s")
+    s = _positive(distance, "distance", "m")
+    cos_t, sin_t = _grade_trig(_finite(grade, "grade"))
     return ((v**2 - ve**2) / (2.0 * gravity * s) - sin_t) / cos_t
 
 
@@ -581,13 +722,39 @@ def kinetic_energy(
     -------
     KineticEnergy
     """
-    m = check_positive(mass, "mass", "kg")
-    v = check_finite(speed, "speed")
-    w = check_finite(yaw_rate, "yaw_rate")
-    i = check_nonnegative(radius_of_gyration, "radius_of_gyration", "m")
-    trans = 0.5 * m * v**2
-    rot = 0.5 * m * i**2 * w**2
+    m = _positive(mass, "mass", "kg")
+    v = _finite(speed, "speed")
+    w = _finite(yaw_rate, "yaw_rate")
+    i = _nonnegative(radius_of_gyration, "radius_of_gyration", "m")
+    half_m = 0.5 * m
+    rot = _into(np.multiply, half_m * np.square(i), np.square(w))  # 0.5 m i² ω²
+    trans = _into(np.multiply, half_m, np.square(v))  # 0.5 m v²
     return KineticEnergy(translational=trans, rotational=rot, total=trans + rot)
+
+
+def _kinetic_total(
+    mass: ArrayLike,
+    speed: ArrayLike,
+    yaw_rate: ArrayLike = 0.0,
+    radius_of_gyration: ArrayLike = 0.0,
+) -> Array:
+    """``kinetic_energy(...).total`` (the same number, checks and errors), J.
+
+    Without the other two arrays; without ω (a number 0, and i²·M finite) the
+    rotational part is +0 and the total is the translational energy.
+    """
+    m = _positive(mass, "mass", "kg")
+    v = _finite(speed, "speed")
+    w = _finite(yaw_rate, "yaw_rate")
+    i = _nonnegative(radius_of_gyration, "radius_of_gyration", "m")
+    half_m = 0.5 * m
+    if not (_is_zero(w) and math.isfinite(0.5 * _max_of(m) * _max_of(i) ** 2)):
+        rot = _into(np.multiply, half_m * np.square(i), np.square(w))
+        return _into(np.add, _into(np.multiply, half_m, np.square(v)), rot)
+    # 0.5 m v² + (+0): 0.5 m v² >= +0 is never −0; its shape is that of the whole
+    shape = np.broadcast_shapes(np.shape(m), np.shape(v), np.shape(w), np.shape(i))
+    trans = _into(np.multiply, half_m, np.square(v))
+    return trans if np.shape(trans) == shape else trans + np.zeros(shape)
 
 
 def post_impact_speed(
@@ -606,17 +773,23 @@ def post_impact_speed(
     NoSolutionError
         The rotational energy alone exceeds the work.
     """
-    w = check_nonnegative(work, "work", "J")
-    m = check_positive(mass, "mass", "kg")
-    om = check_finite(yaw_rate, "yaw_rate")
-    i = check_nonnegative(radius_of_gyration, "radius_of_gyration", "m")
-    v2 = 2.0 * w / m - i**2 * om**2
-    if np.any(v2 < 0):
+    w = _nonnegative(work, "work", "J")
+    m = _positive(mass, "mass", "kg")
+    om = _finite(yaw_rate, "yaw_rate")
+    i = _nonnegative(radius_of_gyration, "radius_of_gyration", "m")
+    v2 = _into(np.divide, 2.0 * w, m)  # 2 W / M
+    if not (_is_zero(om) and math.isfinite(_max_of(i) ** 2)):
+        v2 = _into(np.subtract, v2, np.square(i) * np.square(om))
+    else:  # − i²·(+0) = − (+0): the values stay, the shape is that of the whole
+        shape = np.broadcast_shapes(np.shape(v2), np.shape(i))
+        if np.shape(v2) != shape:
+            v2 = v2 - np.zeros(shape)
+    if _any_negative(v2):
         raise NoSolutionError(
             "the rotational energy M i² ω²/2 exceeds the run-out work: yaw rate or radius of "
             "gyration too large for the measured run-out"
         )
-    return np.sqrt(v2)
+    return _into(np.sqrt, v2)
 
 
 @dataclass(frozen=True)
@@ -654,10 +827,14 @@ def reconcile(impact_energy: ArrayLike, runout_energy: ArrayLike) -> EnergyRecon
     runout_energy
         J (>= 0), e.g. ``runout_work(...).total``.
     """
-    e = check_positive(impact_energy, "impact_energy", "J")
-    w = check_nonnegative(runout_energy, "runout_energy", "J")
+    e = _positive(impact_energy, "impact_energy", "J")
+    w = _nonnegative(runout_energy, "runout_energy", "J")
+    difference = w - e
     return EnergyReconciliation(
-        impact_energy=e, runout_energy=w, difference=w - e, relative_difference=(w - e) / e
+        impact_energy=e,
+        runout_energy=w,
+        difference=difference,
+        relative_difference=difference / e,
     )
 
 
@@ -716,7 +893,7 @@ def collision_energy_balance(
         The post-impact energies exceed the initial energy (the impact would
         create energy).
     """
-    e0 = check_nonnegative(initial_energy, "initial_energy", "J")
+    e0 = _nonnegative(initial_energy, "initial_energy", "J")
     if len(post_impact_energies) != len(runout_energies) or not post_impact_energies:
         raise InputError(
             "runout_energies",
@@ -726,9 +903,20 @@ def collision_energy_balance(
     vehicles = tuple(
         reconcile(e, w) for e, w in zip(post_impact_energies, runout_energies, strict=True)
     )
-    post = sum(r.impact_energy for r in vehicles)
-    run = sum(r.runout_energy for r in vehicles)
-    if np.any(post > e0 * (1 + 1e-12)):
+    return _collision_balance(e0, vehicles)
+
+
+def _collision_balance(
+    e0: Array, vehicles: tuple[EnergyReconciliation, ...]
+) -> CollisionEnergyBalance:
+    """:func:`collision_energy_balance` from the checked initial energy and reconciliations."""
+    # sum(...) = 0 + e_1 + e_2 + ...: the first term as 0.0 + itself (in a new array)
+    post: Any = vehicles[0].impact_energy + 0.0
+    run: Any = vehicles[0].runout_energy + 0.0
+    for r in vehicles[1:]:
+        post = _into(np.add, post, r.impact_energy)
+        run = _into(np.add, run, r.runout_energy)
+    if _exceeds(post, e0, 1 + 1e-12):
         raise NoSolutionError(
             "the post-impact kinetic energies exceed the initial kinetic energy: the impact "
             "would create energy; check the velocities after the impact"
@@ -765,12 +953,12 @@ def tyre_sweep_radius(
     cg_to_front_axle
         a, m, in [0, L]; default L/2 (then ``r = sqrt((L/2)² + (t/2)²)``).
     """
-    wb = check_positive(wheelbase, "wheelbase", "m")
-    t = check_nonnegative(track_width, "track_width", "m")
+    wb = _positive(wheelbase, "wheelbase", "m")
+    t = _nonnegative(track_width, "track_width", "m")
     if cg_to_front_axle is None:
         a = wb / 2.0
     else:
-        a = check_nonnegative(cg_to_front_axle, "cg_to_front_axle", "m")
+        a = _nonnegative(cg_to_front_axle, "cg_to_front_axle", "m")
         if np.any(a > wb):
             raise InputError("cg_to_front_axle", f"{float(np.max(a)):g} m", "[0, wheelbase]")
     b = wb - a
@@ -788,8 +976,8 @@ def rotation_arc(yaw_change: ArrayLike, sweep_radius: ArrayLike) -> Array:
     sweep_radius
         r, m, e.g. :func:`tyre_sweep_radius`.
     """
-    dpsi = check_finite(yaw_change, "yaw_change")
-    r = check_nonnegative(sweep_radius, "sweep_radius", "m")
+    dpsi = _finite(yaw_change, "yaw_change")
+    r = _nonnegative(sweep_radius, "sweep_radius", "m")
     return np.abs(dpsi) * r
 
 
@@ -846,20 +1034,22 @@ class PathSegment:
     def __post_init__(self) -> None:
         checks: dict[str, Array] = {
             "length": _check_length(self.length, "length"),
-            "rolling_resistance": check_nonnegative(self.rolling_resistance, "rolling_resistance"),
-            "slip_angle": check_finite(self.slip_angle, "slip_angle"),
-            "locked_fraction": check_in_range(self.locked_fraction, "locked_fraction", 0.0, 1.0),
-            "grade": check_finite(self.grade, "grade"),
-            "rotation_arc": check_nonnegative(self.rotation_arc, "rotation_arc", "m"),
-            "drag_force": check_nonnegative(self.drag_force, "drag_force", "N"),
-            "kerb_height": check_nonnegative(self.kerb_height, "kerb_height", "m"),
-            "kerb_loss": check_nonnegative(self.kerb_loss, "kerb_loss", "J"),
+            "rolling_resistance": _nonnegative(self.rolling_resistance, "rolling_resistance"),
+            "slip_angle": _finite(self.slip_angle, "slip_angle"),
+            "locked_fraction": _fraction(self.locked_fraction, "locked_fraction"),
+            "grade": _finite(self.grade, "grade"),
+            "rotation_arc": _nonnegative(self.rotation_arc, "rotation_arc", "m"),
+            "drag_force": _nonnegative(self.drag_force, "drag_force", "N"),
+            "kerb_height": _nonnegative(self.kerb_height, "kerb_height", "m"),
+            "kerb_loss": _nonnegative(self.kerb_loss, "kerb_loss", "J"),
         }
         for name, arr in checks.items():
             object.__setattr__(self, name, _store(arr))
+            _same_range(arr, getattr(self, name))
         mu, _ = _normalise_friction(self.friction, "friction")
         if mu is not None:
             object.__setattr__(self, "friction", _store(mu))
+            _same_range(mu, self.friction)
         elif np.any((checks["length"] == 0) & (checks["rotation_arc"] > 0)):
             raise InputError(
                 "rotation_arc",
@@ -893,7 +1083,9 @@ class PathSegment:
         """
         roll = _check_length(rolling_distance, "rolling_distance")
         side = _check_length(sideslip_distance, "sideslip_distance")
-        return cls(np.hypot(roll, side), friction, slip_angle=np.arctan2(side, roll), **kwargs)
+        # fresh arrays: frozen here, the segment keeps them without a copy
+        length = _frozen(np.hypot(roll, side))
+        return cls(length, friction, slip_angle=_frozen(np.arctan2(side, roll)), **kwargs)
 
     @property
     def rolling_distance(self) -> Array:
@@ -920,7 +1112,7 @@ class PathSegment:
         without rotation or kerb (how a forward run-out continues beyond the
         given path).
         """
-        m = check_positive(mass, "mass", "kg")
+        m = _positive(mass, "mass", "kg")
         f = _segment_factors(self, m, gravity)
         if extension:
             return ResistanceLaw(
@@ -1065,7 +1257,7 @@ def polyline_path(
     -------
     tuple of PathSegment
     """
-    pts = check_finite(points, "points")
+    pts = _finite(points, "points")
     if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
         raise InputError(
             "points",
@@ -1078,9 +1270,9 @@ def polyline_path(
             f"{len(surfaces)} surfaces for {pts.shape[0] - 1} legs",
             reason="give one surface per leg",
         )
-    psi = float(check_finite(heading, "heading"))
-    dpsi = float(check_finite(yaw_change, "yaw_change"))
-    r = float(check_nonnegative(sweep_radius, "sweep_radius", "m"))
+    psi = float(_finite(heading, "heading"))
+    dpsi = float(_finite(yaw_change, "yaw_change"))
+    r = float(_nonnegative(sweep_radius, "sweep_radius", "m"))
     legs = np.diff(pts, axis=0)
     lengths = np.hypot(legs[:, 0], legs[:, 1])
     total = float(lengths.sum())
@@ -1232,7 +1424,7 @@ def runout_work(
         speed along the path; use :func:`speed_from_runout` or
         :func:`runout_distance`, which return the itemised work as well.
     """
-    m = check_positive(mass, "mass", "kg")
+    m = _positive(mass, "mass", "kg")
     segs = _check_segments(segments)
     for i, s in enumerate(segs):
         if _is_function(s.friction):
@@ -1291,13 +1483,13 @@ class ResistanceLaw:
         object.__setattr__(
             self,
             "constant_deceleration",
-            _store(check_finite(self.constant_deceleration, "constant_deceleration")),
+            _store(_finite(self.constant_deceleration, "constant_deceleration")),
         )
         object.__setattr__(
-            self, "friction_gain", _store(check_nonnegative(self.friction_gain, "friction_gain"))
+            self, "friction_gain", _store(_nonnegative(self.friction_gain, "friction_gain"))
         )
         object.__setattr__(
-            self, "entry_loss", _store(check_nonnegative(self.entry_loss, "entry_loss", "J/kg"))
+            self, "entry_loss", _store(_nonnegative(self.entry_loss, "entry_loss", "J/kg"))
         )
         mu, _ = _normalise_friction(self.friction, "friction")
         if mu is not None:
@@ -1424,8 +1616,12 @@ def _grid_1d(v_top: float, law: ResistanceLaw, nodes: int) -> Array:
 
 def _cumtrapz(f: Array, dv: Array) -> Array:
     """Cumulative trapezoid along the last axis, starting at 0; ``dv`` per interval."""
-    out = np.zeros_like(f)
-    out[..., 1:] = np.cumsum(0.5 * (f[..., 1:] + f[..., :-1]) * dv, axis=-1)
+    out = np.empty_like(f)
+    out[..., 0] = 0.0
+    step = np.add(f[..., 1:], f[..., :-1])
+    np.multiply(step, 0.5, out=step)
+    np.multiply(step, dv, out=step)  # 0.5 (f_j + f_j+1) dv_j
+    np.cumsum(step, axis=-1, out=out[..., 1:])
     return out
 
 
@@ -1460,7 +1656,13 @@ def _row_interp(target: Array, xp: Array, fp: Array) -> Array:
     t = np.clip(target, xp[:, 0], xp[:, -1])
     lo = np.zeros(n, dtype=np.intp)
     hi = np.full(n, big - 1, dtype=np.intp)
-    while np.any(hi - lo > 1):
+    # bisection: hi − lo falls from big − 1 to 1 in ceil(log2(big − 1)) halvings at most, and
+    # a halving of hi − lo = 1 changes nothing where xp[lo] <= t (mid = lo): then no test of
+    # hi − lo is needed; else (a NaN) the loop tests as it goes
+    fixed = bool(np.all(xp[:, 0] <= t))
+    halvings = max(1, big - 2).bit_length()
+    while (halvings > 0) if fixed else np.any(hi - lo > 1):
+        halvings -= 1
         mid = (lo + hi) // 2
         go = xp[rows, mid] <= t
         lo = np.where(go, mid, lo)
@@ -1507,7 +1709,12 @@ def _advance_constant(
 
 
 def _advance_curve(
-    v: Array, alive: Array, p: _Flat, index: int, nodes: tuple[int, int]
+    v: Array,
+    alive: Array,
+    p: _Flat,
+    index: int,
+    nodes: tuple[int, int],
+    cells: int = _ERROR_CHUNK_CELLS,
 ) -> tuple[Array, Array, Array, Array]:
     """Speed quadrature over one speed-dependent stretch (forward)."""
     n = v.shape[0]
@@ -1534,7 +1741,7 @@ def _advance_curve(
     gain = np.broadcast_to(p.gain, (n,))
     big = nodes[1]
     x = np.linspace(0.0, 1.0, big)
-    step = max(1, _CHUNK_CELLS // big)
+    step = max(1, cells // big)
     for start in range(0, idx.size, step):
         rows = idx[start : start + step]
         vin = v[rows]
@@ -1549,6 +1756,15 @@ def _advance_curve(
         mud[rows] = m_in - _row_interp(v_o, grid, m_tab)
         vout[rows] = v_o
     return dist, tim, mud, vout
+
+
+def _in_chunks(quadrature: Callable[..., Any], *args: Any) -> Any:
+    """``quadrature(*args)`` in chunks of _CHUNK_CELLS; where that raises, in chunks of
+    _ERROR_CHUNK_CELLS, so that the error is the one those chunks meet first."""
+    try:
+        return quadrature(*args, cells=_CHUNK_CELLS)
+    except CrashReconError:
+        return quadrature(*args, cells=_ERROR_CHUNK_CELLS)
 
 
 def _reshape_profile(shape: tuple[int, ...], **kw: Any) -> LawProfile:
@@ -1603,7 +1819,7 @@ def forward_runout(
         speed-dependent deceleration is not positive at some speed.
     """
     laws = _check_laws(laws, open_end=True)
-    v0 = check_nonnegative(initial_speed, "initial_speed", "m/s")
+    v0 = _nonnegative(initial_speed, "initial_speed", "m/s")
     shape = _shape_of(v0, *(x for law in laws for x in law._params()))
     n = int(np.prod(shape))
     v = np.array(np.broadcast_to(v0, shape).reshape(n), dtype=float)
@@ -1621,7 +1837,7 @@ def forward_runout(
         stop_index[alive & (v <= 0)] = i
         alive = alive & (v > 0)
         if law.speed_dependent:
-            d, t, md, v_out = _advance_curve(v, alive, p, i, nodes)
+            d, t, md, v_out = _in_chunks(_advance_curve, v, alive, p, i, nodes)
         else:
             d, t, md, v_out = _advance_constant(v, alive, p, i)
         stop_index[alive & (v_out <= 0)] = i
@@ -1672,7 +1888,12 @@ def _retreat_constant(v_out: Array, p: _Flat, index: int, n: int) -> tuple[Array
 
 
 def _retreat_curve(
-    v_out: Array, p: _Flat, index: int, n: int, nodes: tuple[int, int]
+    v_out: Array,
+    p: _Flat,
+    index: int,
+    n: int,
+    nodes: tuple[int, int],
+    cells: int = _ERROR_CHUNK_CELLS,
 ) -> tuple[Array, Array, Array]:
     """Speed quadrature backward over a speed-dependent stretch: (v_in, time, ∫μ ds)."""
     length = np.broadcast_to(p.length, (n,))
@@ -1701,7 +1922,7 @@ def _retreat_curve(
     gain = np.broadcast_to(p.gain, (n,))
     big = nodes[1]
     x = np.linspace(0.0, 1.0, big)
-    step = max(1, _CHUNK_CELLS // big)
+    step = max(1, cells // big)
     for start in range(0, n, step):
         rows = np.arange(start, min(n, start + step))
         vo = v_out[rows]
@@ -1765,7 +1986,7 @@ def backward_runout(
         <= 0) or could not have reached the end speed.
     """
     laws = _check_laws(laws, open_end=False)
-    ve = check_nonnegative(end_speed, "end_speed", "m/s")
+    ve = _nonnegative(end_speed, "end_speed", "m/s")
     shape = _shape_of(ve, *(x for law in laws for x in law._params()))
     n = int(np.prod(shape))
     v = np.array(np.broadcast_to(ve, shape).reshape(n), dtype=float)
@@ -1775,7 +1996,7 @@ def backward_runout(
     for i in range(len(laws) - 1, -1, -1):
         p = _Flat(laws[i], shape)
         if laws[i].speed_dependent:
-            v_in, t, md = _retreat_curve(v, p, i, n, nodes)
+            v_in, t, md = _in_chunks(_retreat_curve, v, p, i, n, nodes)
         else:
             v_in, t, md = _retreat_constant(v, p, i, n)
         entry = np.broadcast_to(p.entry, (n,))
@@ -1869,7 +2090,7 @@ def integrate_laws(
         The integrator failed or no event was reached.
     """
     laws = _check_laws(laws, open_end=True)
-    v0 = check_nonnegative(initial_speed, "initial_speed", "m/s")
+    v0 = _nonnegative(initial_speed, "initial_speed", "m/s")
     if v0.ndim or any(np.ndim(x) for law in laws for x in law._params()):
         raise InputError(
             "initial_speed",
@@ -1997,6 +2218,776 @@ def integrate_laws(
     )
 
 
+# --------------------------------------------------------------------------- fast paths
+# Constant-friction segments on Monte-Carlo arrays (every input a number or one
+# 1-D array per sample, all of one length): the same formulas as
+# _segment_factors, backward_runout, forward_runout and _itemise, operation by
+# operation, so the results are the same to the last bit, but
+#
+# - the coefficients that do not depend on the mass (the trigonometry of the
+#   slip angle and the grade) are computed once per segment and kept while the
+#   segment lives (_geometry);
+# - a number stays a number: nothing is broadcast to N samples before the
+#   result needs it, and a branch of np.where that every sample takes is taken
+#   without np.where;
+# - the samples are run in cache-sized blocks, with the temporaries in place;
+# - the shortcuts used are exact in IEEE arithmetic: x·1 = x, x − (+0) = x,
+#   x + (−0) = x, and x + (+0) = x where x cannot be −0 (a square, an absolute
+#   value, a product of non-negative factors none of which can be −0).
+#
+# Anything unusual (an error to raise, a non-finite coefficient, a shape that
+# is not 1-D) hands the call back to the general path, which raises or
+# answers as before. tests/test_runout_fast.py holds the fast paths to the
+# general ones, bit for bit.
+
+#: Samples per block of the fast paths (temporaries of 256 KiB stay in the L2 cache).
+_BLOCK = 1 << 15
+#: Numeric fields of a PathSegment, in the order of its definition.
+_SEGMENT_NUMBERS = (
+    "length",
+    "friction",
+    "rolling_resistance",
+    "slip_angle",
+    "locked_fraction",
+    "grade",
+    "rotation_arc",
+    "drag_force",
+    "kerb_height",
+    "kerb_loss",
+)
+_ITEM_KEYS = ("sideslip", "rolling", "rotation", "braking", "grade", "kerb", "drag")
+#: Mass-independent coefficients of the constant-friction segments alive (see _geometry).
+_GEOMETRY: weakref.WeakKeyDictionary[PathSegment, dict[float, _Geometry]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _sample_count(values: Sequence[Any]) -> int | None:
+    """N if every value is a number or an array of shape (N,), N >= 1, and one is an array."""
+    n = None
+    for x in values:
+        shape = np.shape(x)
+        if not shape:
+            continue
+        if len(shape) != 1 or shape[0] == 0 or (n is not None and shape[0] != n):
+            return None
+        n = shape[0]
+    return n
+
+
+def _blk(x: Any, s: int, e: int) -> Any:
+    """Samples s:e of a per-sample array; a number as it is."""
+    return x[s:e] if np.ndim(x) else x
+
+
+def _add_to(owned: Any, y: Any) -> Any:
+    """``owned + y``, in place when ``owned`` is an array made here (never an input)."""
+    return np.add(owned, y, out=owned) if _owned(owned) else owned + y
+
+
+def _mul_to(owned: Any, y: Any) -> Any:
+    """``owned * y``, in place when ``owned`` is an array made here."""
+    return np.multiply(owned, y, out=owned) if _owned(owned) else owned * y
+
+
+def _div_to(owned: Any, y: Any) -> Any:
+    return np.divide(owned, y, out=owned) if _owned(owned) else owned / y
+
+
+def _sqrt_of(owned: Any) -> Any:
+    return np.sqrt(owned, out=owned) if _owned(owned) else np.sqrt(owned)
+
+
+def _abs_of(owned: Any) -> Any:
+    return np.abs(owned, out=owned) if _owned(owned) else np.abs(owned)
+
+
+def _square_of(owned: Any) -> Any:
+    return np.square(owned, out=owned) if _owned(owned) else np.square(owned)
+
+
+def _is_zero(x: Any) -> bool:
+    """A number equal to zero (either sign)."""
+    return np.ndim(x) == 0 and x == 0
+
+
+def _is_plus_zero(x: Any) -> bool:
+    return np.ndim(x) == 0 and x == 0 and not np.signbit(x)
+
+
+def _no_minus_zero(x: Any) -> bool:
+    """True if ``x`` (>= 0 by its check) provably holds no −0."""
+    if np.ndim(x) == 0:
+        return not np.signbit(x)
+    return _range(x)[0] > 0
+
+
+def _plus_zero(owned: Any, canonical: bool) -> Any:
+    """``0.0 + owned``: the same unless ``owned`` may hold −0 (which becomes +0)."""
+    return owned if canonical else _add_to(owned, 0.0)
+
+
+def _write(out: Array, s: int, e: int, value: Any) -> None:
+    out[s:e] = value
+
+
+def _min_max(x: Any) -> tuple[float, float]:
+    if np.ndim(x):
+        return float(x.min()), float(x.max())
+    return float(x), float(x)
+
+
+class _Geometry:
+    """Coefficients of a constant-friction segment that do not depend on the mass.
+
+    Numbers or (N,) arrays, by the operations of :func:`_segment_factors`. Only
+    the trigonometry (k_side, k_roll and the grade's cos/sin) is kept as
+    arrays; the products of it (k_rot, the friction gains) are made per block.
+    """
+
+    __slots__ = (
+        "arc",
+        "drag",
+        "gn",
+        "height",
+        "k_roll",
+        "k_rot",
+        "k_side",
+        "lam",
+        "lam_zero",
+        "length",
+        "length_positive",
+        "loss",
+        "mu",
+        "nz_drag",
+        "nz_lam",
+        "nz_length",
+        "nz_mu",
+        "nz_rr",
+        "rr",
+        "sin_t",
+        "spot",
+        "spot_free",
+    )
+
+    def __init__(self, seg: PathSegment, gravity: float):
+        f = {name: np.asarray(getattr(seg, name), dtype=float) for name in _SEGMENT_NUMBERS}
+        length, mu, lam, arc = f["length"], f["friction"], f["locked_fraction"], f["rotation_arc"]
+        cos_t, sin_t = _grade_trig(f["grade"])
+        gn = gravity * cos_t
+        self.lam_zero = _is_zero(lam)  # then 1 − λ = 1 exactly
+        k_side = _abs_of(np.sin(f["slip_angle"]))
+        k_roll = _abs_of(np.cos(f["slip_angle"]))
+        if not self.lam_zero:
+            k_side = _mul_to(k_side, 1.0 - lam)
+            k_roll = _mul_to(k_roll, 1.0 - lam)
+        positive = bool(length > 0) if length.ndim == 0 else _range(length)[0] > 0
+        self.k_rot: Any = None  # made per block: arc / L
+        self.spot: Any = np.float64(0.0)
+        if not positive:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self.k_rot = np.where(length > 0, arc / np.where(length > 0, length, 1.0), 0.0)
+            self.spot = np.where(length > 0, 0.0, gn * arc * mu)
+        elif _is_zero(arc) or (arc.ndim == 0 and length.ndim == 0):
+            # where(L > 0, arc / L, 0) with every L > 0 and finite; a zero arc stays itself
+            self.k_rot = arc if _is_zero(arc) else arc / length
+        self.length, self.mu, self.lam, self.arc = length, mu, lam, arc
+        self.rr, self.drag = f["rolling_resistance"], f["drag_force"]
+        self.height, self.loss = f["kerb_height"], f["kerb_loss"]
+        self.gn, self.sin_t, self.k_side, self.k_roll = gn, sin_t, k_side, k_roll
+        self.length_positive = positive
+        self.spot_free = positive  # spot is +0 (no spin on the spot)
+        self.nz_length = positive or _no_minus_zero(length)
+        self.nz_mu = _no_minus_zero(mu)
+        self.nz_lam = _no_minus_zero(lam)
+        self.nz_rr = _no_minus_zero(self.rr)
+        self.nz_drag = _no_minus_zero(self.drag)
+
+    def extension(self) -> _Geometry:
+        """The segment continued beyond the path without rotation or kerb (runout_distance).
+
+        Its k_rot = where(L > 0, 0/L, 0) = +0, and with no kerb its own entry
+        g·0 + 0/m + spot = +0 + (±0) is never > 0, so its spot share is +0 too.
+        (Its base and translational gain are those of the segment.)
+        """
+        ext = object.__new__(_Geometry)
+        for name in _Geometry.__slots__:
+            setattr(ext, name, getattr(self, name))
+        ext.height = ext.loss = ext.arc = ext.k_rot = ext.spot = np.float64(0.0)
+        ext.spot_free = True
+        return ext
+
+    def rot_factor(self, s: int, e: int) -> Any:
+        """k_rot = where(L > 0, arc / L, 0) on samples s:e."""
+        if self.k_rot is not None:
+            return _blk(self.k_rot, s, e)
+        return _blk(self.arc, s, e) / _blk(self.length, s, e)  # every L > 0
+
+    def gain_translation(self, s: int, e: int) -> Any:
+        """gn (λ + k_side) on samples s:e; λ = ±0 adds nothing to k_side (never −0)."""
+        k = _blk(self.k_side, s, e)
+        return _blk(self.gn, s, e) * (k if self.lam_zero else _blk(self.lam, s, e) + k)
+
+    def base(self, m: Any, gravity: float, s: int, e: int) -> Any:
+        """``gn μ_r k_roll + g sin θ + F/m`` on samples s:e (the law's constant deceleration)."""
+        t = _mul_to(_blk(self.gn, s, e) * _blk(self.rr, s, e), _blk(self.k_roll, s, e))
+        # gn >= +0 and k_roll >= +0 are never −0: the product is −0 only where μ_r is
+        canonical = self.nz_rr
+        drag = _blk(self.drag, s, e)
+        # F/m with F = ±0 is F itself (m > 0 and finite)
+        for term in (gravity * _blk(self.sin_t, s, e), drag if _is_zero(drag) else drag / m):
+            if _is_zero(term) and (np.signbit(term) or canonical):
+                continue  # x + (−0) = x; x + (+0) = x for x that is never −0
+            t = _add_to(t, term)
+            canonical = np.ndim(term) == 0  # after + (a number) no −0 is left
+        return t
+
+    def entry(self, m: Any, gravity: float, s: int, e: int) -> Any:
+        """``g h + E_kerb/m + spot`` on samples s:e (the law's entry loss, J/kg)."""
+        loss = _blk(self.loss, s, e)
+        kerb = gravity * _blk(self.height, s, e) + (loss if _is_zero(loss) else loss / m)
+        return _add_to(kerb, _blk(self.spot, s, e))
+
+
+def _geometry(seg: PathSegment, gravity: float) -> _Geometry:
+    per_gravity = _GEOMETRY.get(seg)
+    if per_gravity is None:
+        per_gravity = _GEOMETRY[seg] = {}
+    geo = per_gravity.get(gravity)
+    if geo is None:
+        geo = per_gravity[gravity] = _Geometry(seg, gravity)
+    return geo
+
+
+def _fast_inputs(
+    segs: tuple[PathSegment, ...], gravity: Any, *values: Any
+) -> tuple[int, list[_Geometry]] | None:
+    """(N, geometries) if the fast path applies: constant μ, 1-D samples, positive gravity."""
+    if not isinstance(gravity, (float, int)) or isinstance(gravity, bool):
+        return None
+    if not (0.0 < gravity < math.inf):
+        return None
+    if any(_is_function(s.friction) for s in segs):
+        return None
+    n = _sample_count([*values, *(getattr(s, f) for s in segs for f in _SEGMENT_NUMBERS)])
+    if n is None:
+        return None
+    return n, [_geometry(s, float(gravity)) for s in segs]
+
+
+def _valid(check: Callable[..., Array], value: Any) -> Array | None:
+    """The checked array, or None where the check would raise (the general path raises)."""
+    try:
+        return check(value, "")
+    except CrashReconError:
+        return None
+
+
+def _zero_items(g: _Geometry) -> frozenset[str]:
+    """Work items to which this segment adds only ±0 (a zero factor that is a number).
+
+    Given finite other factors (checked per block): x·(±0) = ±0, and adding ±0
+    to a sum of items that is never −0 leaves it as it is.
+    """
+    zero = {
+        "sideslip": _is_zero(g.k_side),
+        "rolling": _is_zero(g.rr),
+        "rotation": g.spot_free and g.k_rot is not None and _is_zero(g.k_rot),
+        "braking": _is_zero(g.lam),
+        "grade": _is_zero(g.sin_t),
+        "kerb": g.spot_free and _is_zero(g.height) and _is_zero(g.loss),  # entry +0
+        "drag": _is_zero(g.drag),
+    }
+    return frozenset(key for key, z in zero.items() if z)
+
+
+def _items_out(geos: list[_Geometry], n: int) -> dict[str, Array]:
+    """Output arrays of the work items: zeros where no segment adds anything."""
+    always_zero = frozenset.intersection(*(_zero_items(g) for g in geos))
+    out = {key: np.zeros(n) if key in always_zero else np.empty(n) for key in _ITEM_KEYS}
+    out["total"] = np.empty(n)
+    return out
+
+
+def _items_block(
+    geos: list[_Geometry],
+    mb: Any,
+    gravity: float,
+    s: int,
+    e: int,
+    out: dict[str, Any],
+    dists: list[tuple[Any, bool]],
+    mu_ds: list[Any],
+    entries: list[Any],
+    law_entries: list[Any],
+) -> None:
+    """:func:`_itemise` on samples s:e into ``out`` (items and total).
+
+    ``dists`` holds per segment the travelled distance on the block (or the
+    segment's whole length) and whether it provably holds no −0; ``mu_ds`` the
+    ∫μ ds, ``entries`` the entry losses incurred and ``law_entries`` the
+    segments' own entry losses (which split them into spin and kerb). An item
+    to which no segment adds anything is left at the zeros of its output.
+    """
+    m_finite = math.isfinite(_min_max(mb)[1] * gravity)  # so m·gn and m·g are finite
+    tot: dict[str, Any] = {}
+    for j, g in enumerate(geos):
+        d, d_nz = dists[j]
+        md, entry = mu_ds[j], entries[j]
+        skip: set[str] = set()
+        for key in _zero_items(g):
+            if key == "kerb":
+                ok = True  # m·(+0), m finite
+            elif key == "drag":
+                ok = math.isfinite(_min_max(d)[1])
+            elif key in ("rolling", "grade"):
+                ok = m_finite and math.isfinite(_min_max(d)[1])
+            else:
+                ok = m_finite and math.isfinite(_min_max(md)[1])
+                if key == "rotation":
+                    ok = ok and math.isfinite(_min_max(mb * entry)[1])
+            if ok:
+                skip.add(key)
+        mg = mb * _blk(g.gn, s, e)  # m > 0, gn >= +0: never −0
+        vals: dict[str, Any] = {}
+        if "sideslip" not in skip:
+            vals["sideslip"] = _mul_to(mg * _blk(g.k_side, s, e), md)
+        if "rolling" not in skip:
+            vals["rolling"] = _mul_to(_mul_to(mg * _blk(g.rr, s, e), _blk(g.k_roll, s, e)), d)
+        if "braking" not in skip:
+            vals["braking"] = _mul_to(mg * _blk(g.lam, s, e), md)
+        if "grade" not in skip:
+            vals["grade"] = _mul_to((mb * gravity) * _blk(g.sin_t, s, e), d)
+        if "drag" not in skip:
+            vals["drag"] = _blk(g.drag, s, e) * d
+        if "rotation" not in skip or "kerb" not in skip:
+            m_entry = mb * entry
+            if g.spot_free:
+                # spot share = where(entry > 0, +0/entry, 0) = +0
+                rot_term: Any = m_entry * 0.0
+                kerb = m_entry  # (m E)(1 − 0)
+            else:
+                spot, own = _blk(g.spot, s, e), law_entries[j]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    share = np.where(own > 0, spot / np.where(own > 0, own, 1.0), 0.0)
+                rot_term, kerb = m_entry * share, m_entry * (1.0 - share)
+            if "rotation" not in skip:
+                vals["rotation"] = _add_to(_mul_to(mg * g.rot_factor(s, e), md), rot_term)
+            if "kerb" not in skip:
+                vals["kerb"] = kerb
+        md_nz = g.nz_mu and d_nz
+        for key, val in vals.items():
+            if key in tot:
+                tot[key] = _add_to(tot[key], val)
+                continue
+            # the first segment that adds to the item: 0.0 + item, the item unless it may hold −0
+            canonical = {
+                "sideslip": md_nz,
+                "rolling": g.nz_rr and d_nz,
+                "rotation": g.spot_free,  # + (m E)·0 = + (+0) above
+                "braking": g.nz_lam and md_nz,
+                "grade": _is_plus_zero(g.sin_t) and d_nz,
+                "kerb": g.spot_free,  # m E, E = (kerb + (+0)) or min(that, v²/2) >= +0
+                "drag": g.nz_drag and d_nz,
+            }[key]
+            tot[key] = _plus_zero(val, canonical)
+    # total = sum(...) = 0 + sideslip + rolling + ...: an item of zeros adds nothing
+    present = [tot[key] for key in _ITEM_KEYS if key in tot]
+    for key, val in tot.items():
+        _write(out[key], s, e, val)
+    if not present:
+        _write(out["total"], s, e, 0.0)
+    elif len(present) == 1:
+        _write(out["total"], s, e, present[0])
+    else:
+        total = present[0] + present[1]
+        for val in present[2:]:
+            total = _add_to(total, val)
+        _write(out["total"], s, e, total)
+
+
+def _law_terms(g: _Geometry, mb: Any, gravity: float, s: int, e: int) -> tuple[Any, ...]:
+    """(a, entry, base, gain_translation) of a segment's law on samples s:e.
+
+    The deceleration ``a = c + k μ`` (PathSegment.law, _Flat.deceleration_const)
+    and the entry loss; the base and the translational gain also make the
+    law of the extension beyond the path (``c + gn (λ + k_side) μ``).
+    """
+    gt = g.gain_translation(s, e)
+    rot = _blk(g.gn, s, e) * g.rot_factor(s, e)
+    # gn >= +0 and λ + k_side >= +0 are never −0: + (±0) keeps the product
+    gain = gt if _is_zero(rot) else gt + rot
+    base = g.base(mb, gravity, s, e)
+    a = _add_to(gain * _blk(g.mu, s, e), base)
+    return a, g.entry(mb, gravity, s, e), base, gt
+
+
+def _finite_law(a: Any, entry: Any) -> tuple[float, bool]:
+    """(min a, the ResistanceLaw checks pass): a finite deceleration (so c and k are) and
+    a finite entry loss (>= 0 by its making)."""
+    lo, hi = _min_max(a)
+    return lo, math.isfinite(lo) and math.isfinite(hi) and math.isfinite(_min_max(entry)[1])
+
+
+def _backward_block(
+    geos: list[_Geometry],
+    m: Array,
+    ve: Array,
+    rot: Any,
+    gravity: float,
+    s: int,
+    e: int,
+    out: dict[str, Any],
+) -> bool:
+    """Samples s:e of :func:`_speed_from_runout_fast` into ``out``; False: the general path.
+
+    With ``out["round_trip"]``, also the forward run-out distance from the
+    translational speed found (runout_distance without yaw), from the same laws.
+    """
+    mb = _blk(m, s, e)
+    v: Any = _blk(ve, s, e)
+    k = len(geos)
+    terms: list[Any] = [None] * k
+    times: list[Any] = [None] * k
+    t_canonical = [False] * k
+    mu_ds: list[Any] = [None] * k
+    for i in range(k - 1, -1, -1):  # backward_runout and _retreat_constant
+        g = geos[i]
+        length, mu = _blk(g.length, s, e), _blk(g.mu, s, e)
+        terms[i] = a, entry, _, _ = _law_terms(g, mb, gravity, s, e)
+        lo, ok = _finite_law(a, entry)
+        if not ok:
+            return False
+        if lo > 0:
+            y = _mul_to(a * 2.0, length)  # 2 a L >= 0, −0 only where L is
+            v2 = _plus_zero(y, g.nz_length) if _is_zero(v) else _add_to(y, np.square(v))
+            v_in = _sqrt_of(v2)
+            # every a != 0; v_in − (+0) = v_in
+            t = v_in / a if _is_plus_zero(v) else _div_to(v_in - v, a)
+            if not g.length_positive:
+                t = np.where(length > 0, t, 0.0)
+            t_canonical[i] = True  # v_in >= v_out >= 0 and a > 0: never −0
+        else:
+            if np.any((v == 0) & (length > 0) & (a <= 0)):
+                return False
+            v2 = np.square(v) + 2.0 * a * length
+            if np.any(v2 < 0):
+                return False
+            v_in = np.sqrt(v2)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                nonzero = a != 0
+                t = np.where(
+                    nonzero,
+                    (v_in - v) / np.where(nonzero, a, 1.0),
+                    length / np.where(v_in > 0, v_in, 1.0),
+                )
+            t = np.where(length > 0, t, 0.0)
+        times[i], mu_ds[i] = t, mu * length
+        sq = _square_of(v_in)
+        e2 = 2.0 * entry
+        if not _is_zero(e2):  # a square is never −0: + (±0) keeps it
+            sq = _add_to(sq, e2)
+        v = _sqrt_of(sq)
+        if "entry_speeds" in out:
+            _write(out["entry_speeds"][i], s, e, v)
+    # LawProfile.time = sum of the stretches' times; work.distance = sum of the lengths
+    acc = _plus_zero(times[0], t_canonical[0])
+    for t in times[1:]:
+        acc = _add_to(acc, t)
+    _write(out["time"], s, e, acc)
+    first = _blk(geos[0].length, s, e)
+    dist = first if geos[0].nz_length else first + 0.0
+    for g in geos[1:]:
+        dist = dist + _blk(g.length, s, e)
+    _write(out["distance"], s, e, dist)
+    dists = [(_blk(g.length, s, e), g.nz_length) for g in geos]
+    entries = [term[1] for term in terms]
+    _items_block(geos, mb, gravity, s, e, out, dists, mu_ds, entries, entries)
+    # speed_from_runout: the energy and the translational speed
+    vsq = _square_of(v)
+    if "energy" in out:
+        _write(out["energy"], s, e, (0.5 * mb) * vsq)
+    c = _blk(rot, s, e)
+    if not _is_zero(c):  # v² − (±0) = v²
+        vsq = np.subtract(vsq, c, out=vsq) if _owned(vsq) else vsq - c
+        if _any_negative(vsq):
+            return False
+    speed = _sqrt_of(vsq)
+    _write(out["initial_speed"], s, e, speed)
+    if out.get("round_trip") is not None and not math.isfinite(_min_max(speed)[1]):
+        out["round_trip"] = None  # runout_distance refuses it: the general path raises
+    if out.get("round_trip") is not None:
+        # the laws of the path and of its extension, as computed above
+        last = geos[-1]
+        a_ext = _add_to(terms[-1][3] * _blk(last.mu, s, e), terms[-1][2])
+        pre = [(term[0], term[1]) for term in terms] + [(a_ext, np.float64(0.0))]
+        laws = [(g, False) for g in geos] + [(last.extension(), True)]
+        # runout_distance's _energy_speed without yaw: sqrt(v² + 0) (a square is never −0)
+        fwd = _forward_core(laws, mb, _sqrt_of(np.square(speed)), gravity, s, e, pre, False)
+        if fwd is None:
+            out["round_trip"] = None  # the general path answers (or raises) where it is asked
+        else:
+            _write(out["round_trip"], s, e, fwd["distance"])
+    return True
+
+
+def _forward_core(
+    laws: list[tuple[_Geometry, bool]],
+    mb: Any,
+    v: Any,
+    gravity: float,
+    s: int,
+    e: int,
+    pre: list[tuple[Any, Any]] | None,
+    work: bool,
+) -> dict[str, Any] | None:
+    """forward_runout and _advance_constant on samples s:e from the energy speed ``v``.
+
+    ``laws`` holds per stretch its geometry and whether it is the endless
+    extension; ``pre`` their (a, entry) if already made. Every deceleration
+    a > 0 (else None): then where(pos, ...) and where(nonzero, ...) take their
+    first branch everywhere, and a sample at rest has v = +0 exactly, so that
+    the formulas give its zeros without the where(alive, ...). Without
+    ``work`` only the distance.
+    """
+    count = (v > 0).astype(np.int64) if work else None  # stretches entered in motion
+    res: dict[str, Any] = {"dists": [], "mu_ds": [], "losses": [], "entries": []}
+    dist_total: Any = None
+    time_total: Any = None
+    for i, (g, endless) in enumerate(laws):
+        if i and count is not None:
+            count += v > 0
+        mu = _blk(g.mu, s, e)
+        if pre is not None:
+            a, entry = pre[i]
+        elif endless:
+            _, _, base, gt = _law_terms(g, mb, gravity, s, e)
+            a, entry = _add_to(gt * mu, base), np.float64(0.0)
+        else:
+            a, entry, _, _ = _law_terms(g, mb, gravity, s, e)
+        lo, ok = _finite_law(a, entry)
+        if not (ok and lo > 0):
+            return None
+        # the entry loss: min(E, v²/2) where in motion, else 0
+        half_v2 = _mul_to(np.square(v), 0.5)
+        if _is_plus_zero(entry):
+            loss: Any = np.float64(0.0)  # min(+0, v²/2 > 0) = +0
+            v = _sqrt_of(_mul_to(half_v2, 2.0))  # 2 (v²/2 − (+0)) >= +0: max(·, 0) keeps it
+        else:
+            loss = np.where(v > 0, np.minimum(entry, half_v2), 0.0)
+            v = np.sqrt(np.maximum(2.0 * (half_v2 - loss), 0.0))
+            v = _add_to(v, 0.0)  # max(−0, 0) = −0: at rest is +0 below
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            vsq = np.square(v)
+            two_a = a * 2.0
+            d_stop = vsq / two_a  # +0 at rest
+            if endless:
+                # d_stop <= inf: every sample in motion stops; v_out = 0; t = v/a (0 at rest)
+                dist, d_nz = d_stop, True
+                t = v / a if work else None
+                v = np.float64(0.0)
+            else:
+                length = _blk(g.length, s, e)
+                passes = d_stop > length  # never at rest (d_stop = +0 <= L)
+                v_out = _sqrt_of(np.maximum(vsq - _mul_to(two_a, length), 0.0))  # never −0
+                # where(passes, v_out, 0): v_out·1 or v_out·0 = +0 for a finite v_out >= +0
+                if math.isfinite(_min_max(v_out)[1]):
+                    v_out = _mul_to(v_out, passes)
+                else:
+                    v_out = np.where(passes, v_out, 0.0)
+                # where(passes, L, d_stop) = min(d_stop, L) when no L is ±0 (d_stop >= +0)
+                if g.length_positive:
+                    dist = np.minimum(d_stop, length)
+                else:
+                    dist = np.where(passes, length, d_stop)
+                d_nz = g.nz_length
+                # v_out = +0 where it stops: (v − v_out)/a = v/a there, the stop branch
+                t = _div_to(v - v_out, a) if work else None
+                v = v_out
+        # distance = 0 + Σ d; only L may hold −0 (d_stop never)
+        dist_total = (dist if d_nz else dist + 0.0) if dist_total is None else dist_total + dist
+        if work:
+            res["dists"].append((dist, d_nz))
+            res["mu_ds"].append(mu * dist)
+            res["losses"].append(loss)
+            res["entries"].append(entry)
+            # time = 0 + Σ t, t >= +0 (v >= v_out >= +0, a > 0)
+            time_total = t if time_total is None else _add_to(time_total, t)
+    res["distance"], res["time"] = dist_total, time_total
+    res["stop_segment"] = None if count is None else count - 1
+    return res
+
+
+def _forward_block(
+    laws: list[tuple[_Geometry, bool]],
+    m: Array,
+    v0: Array,
+    rot: Any,
+    gravity: float,
+    s: int,
+    e: int,
+    out: dict[str, Any],
+    work: bool,
+) -> bool:
+    """Samples s:e of :func:`_forward_fast` into ``out``; False: the general path."""
+    mb = _blk(m, s, e)
+    v = _blk(v0, s, e)
+    c = _blk(rot, s, e)
+    # _energy_speed: sqrt(v² + i²ω²); a square is never −0: + (±0) keeps it
+    vsq = np.square(v)
+    res = _forward_core(
+        laws, mb, _sqrt_of(vsq if _is_zero(c) else _add_to(vsq, c)), gravity, s, e, None, work
+    )
+    if res is None:
+        return False
+    _write(out["distance"], s, e, res["distance"])
+    if work:
+        _write(out["time"], s, e, res["time"])
+        _write(out["stop_segment"], s, e, res["stop_segment"])
+        geos = [g for g, _ in laws]
+        _items_block(
+            geos, mb, gravity, s, e, out, res["dists"], res["mu_ds"], res["losses"], res["entries"]
+        )
+    return True
+
+
+def _forward_fast(
+    v0: Any,
+    m: Array,
+    segs: tuple[PathSegment, ...],
+    yaw_rate: Any,
+    radius_of_gyration: Any,
+    gravity: Any,
+    work: bool,
+) -> dict[str, Any] | None:
+    """Arrays of :func:`runout_distance` on Monte-Carlo arrays of constant-friction segments.
+
+    None where the general path must answer (or raise).
+    """
+    w = _valid(_finite, yaw_rate)
+    i = _valid(_nonnegative, radius_of_gyration)
+    if w is None or i is None:
+        return None
+    fast = _fast_inputs(segs, gravity, m, v0, w, i)
+    if fast is None:
+        return None
+    n, geos = fast
+    # the last surface continued: its law (base, gain without rotation) and, for the
+    # work, the segment without rotation or kerb
+    laws = [(g, False) for g in geos] + [(geos[-1].extension(), True)]
+    rot = np.square(i) * np.square(w)  # i**2 * w**2
+    out: dict[str, Any] = _items_out([g for g, _ in laws], n) if work else {}
+    out["distance"] = np.empty(n)
+    if work:
+        out["time"] = np.empty(n)
+        out["stop_segment"] = np.empty(n, dtype=np.int64)
+    for s in range(0, n, _BLOCK):
+        if not _forward_block(laws, m, v0, rot, float(gravity), s, min(n, s + _BLOCK), out, work):
+            return None
+    return out
+
+
+def _backward_fast(
+    m: Array,
+    segs: tuple[PathSegment, ...],
+    end_speed: Any,
+    yaw_rate: Any,
+    radius_of_gyration: Any,
+    gravity: Any,
+    full: bool,
+) -> dict[str, Any] | None:
+    """Arrays of :func:`speed_from_runout` on Monte-Carlo arrays of constant μ, or None.
+
+    Without ``full``: only the work, time and translational speed, and the
+    round-trip distance (see :func:`_balance_arrays`).
+    """
+    ve = _valid(_nonnegative, end_speed)
+    w = _valid(_finite, yaw_rate)
+    i = _valid(_nonnegative, radius_of_gyration)
+    if ve is None or w is None or i is None:
+        return None
+    fast = _fast_inputs(segs, gravity, m, ve)
+    if fast is None:
+        return None
+    n, geos = fast
+    if np.shape(w) not in ((), (n,)) or np.shape(i) not in ((), (n,)):
+        return None
+    rot = np.square(i) * np.square(w)  # i**2 * w**2
+    out: dict[str, Any] = _items_out(geos, n)
+    for key in ("distance", "time", "initial_speed", *(("energy",) if full else ())):
+        out[key] = np.empty(n)
+    if full:
+        out["entry_speeds"] = [np.empty(n) for _ in geos]
+    else:
+        out["round_trip"] = np.empty(n)
+    for s in range(0, n, _BLOCK):
+        if not _backward_block(geos, m, ve, rot, float(gravity), s, min(n, s + _BLOCK), out):
+            return None
+    return out
+
+
+def _work_of(out: dict[str, Any]) -> RunoutWork:
+    return RunoutWork(
+        **{key: out[key] for key in _ITEM_KEYS}, total=out["total"], distance=out["distance"]
+    )
+
+
+def _speed_from_runout_fast(
+    m: Array,
+    segs: tuple[PathSegment, ...],
+    end_speed: Any,
+    yaw_rate: Any,
+    radius_of_gyration: Any,
+    gravity: Any,
+) -> RunoutSpeed | None:
+    """:func:`speed_from_runout` on Monte-Carlo arrays of constant-friction segments, or None."""
+    out = _backward_fast(m, segs, end_speed, yaw_rate, radius_of_gyration, gravity, full=True)
+    if out is None:
+        return None
+    return RunoutSpeed(
+        initial_speed=out["initial_speed"],
+        energy=out["energy"],
+        entry_speeds=tuple(out["entry_speeds"]),
+        time=out["time"],
+        work=_work_of(out),
+    )
+
+
+@dataclass(frozen=True)
+class _Balance:
+    """What the run-out energy balance uses of :func:`speed_from_runout` on arrays.
+
+    ``round_trip`` is ``runout_distance(initial_speed, mass, segments).distance``,
+    or None where that is left to the general path.
+    """
+
+    initial_speed: Array
+    time: Array
+    work: RunoutWork
+    round_trip: Array | None
+
+
+def _balance_arrays(
+    mass: ArrayLike,
+    segments: Sequence[PathSegment] | PathSegment,
+    end_speed: ArrayLike = 0.0,
+    gravity: float = STANDARD_GRAVITY,
+) -> _Balance | None:
+    """speed_from_runout(mass, segments, end_speed=end_speed) for the run-out adapter.
+
+    On Monte-Carlo arrays of constant-friction segments: the same work, time
+    and translational speed (not the energy and the entry speeds it does not
+    show), with the forward run-out from that speed made from the same laws.
+    None elsewhere (then call speed_from_runout); the errors are its own.
+    """
+    m = _positive(mass, "mass", "kg")
+    segs = _check_segments(segments)
+    out = _backward_fast(m, segs, end_speed, 0.0, 0.0, gravity, full=False)
+    if out is None:
+        return None
+    return _Balance(out["initial_speed"], out["time"], _work_of(out), out["round_trip"])
+
+
 # --------------------------------------------------------------------------- vehicle run-outs
 def _forward_laws(segs: tuple[PathSegment, ...], m: Array, gravity: float) -> list[ResistanceLaw]:
     laws = [s.law(m, gravity) for s in segs]
@@ -2005,8 +2996,8 @@ def _forward_laws(segs: tuple[PathSegment, ...], m: Array, gravity: float) -> li
 
 
 def _energy_speed(v: Array, yaw_rate: ArrayLike, radius_of_gyration: ArrayLike) -> Array:
-    w = check_finite(yaw_rate, "yaw_rate")
-    i = check_nonnegative(radius_of_gyration, "radius_of_gyration", "m")
+    w = _finite(yaw_rate, "yaw_rate")
+    i = _nonnegative(radius_of_gyration, "radius_of_gyration", "m")
     return np.sqrt(v**2 + i**2 * w**2)
 
 
@@ -2072,9 +3063,35 @@ def runout_distance(
     -------
     RunoutDistance
     """
-    m = check_positive(mass, "mass", "kg")
+    m = _positive(mass, "mass", "kg")
     segs = _check_segments(segments)
-    v = check_nonnegative(initial_speed, "initial_speed", "m/s")
+    v = _nonnegative(initial_speed, "initial_speed", "m/s")
+    fast = _forward_fast(v, m, segs, yaw_rate, radius_of_gyration, gravity, work=True)
+    if fast is not None:
+        stop = fast["stop_segment"]
+        return RunoutDistance(
+            distance=fast["distance"],
+            time=fast["time"],
+            beyond_path=stop == len(segs),
+            stop_segment=stop,
+            work=RunoutWork(
+                **{key: fast[key] for key in _ITEM_KEYS},
+                total=fast["total"],
+                distance=fast["distance"].copy(),
+            ),
+        )
+    return _runout_distance_general(v, m, segs, yaw_rate, radius_of_gyration, gravity)
+
+
+def _runout_distance_general(
+    v: Array,
+    m: Array,
+    segs: tuple[PathSegment, ...],
+    yaw_rate: ArrayLike,
+    radius_of_gyration: ArrayLike,
+    gravity: float,
+) -> RunoutDistance:
+    """:func:`runout_distance` through the deceleration laws (any friction, any shapes)."""
     ve = _energy_speed(v, yaw_rate, radius_of_gyration)
     prof = forward_runout(ve, _forward_laws(segs, m, gravity))
     ext = (
@@ -2091,6 +3108,27 @@ def runout_distance(
         stop_segment=prof.stop_index,
         work=work,
     )
+
+
+def _forward_distance(
+    initial_speed: ArrayLike,
+    mass: ArrayLike,
+    segments: Sequence[PathSegment] | PathSegment,
+    gravity: float = STANDARD_GRAVITY,
+) -> Array:
+    """``runout_distance(initial_speed, mass, segments).distance`` without the itemised work.
+
+    The same numbers and errors; on Monte-Carlo arrays of constant-friction
+    segments only the distance is computed (the round-trip check of the
+    run-out adapter needs nothing else).
+    """
+    m = _positive(mass, "mass", "kg")
+    segs = _check_segments(segments)
+    v = _nonnegative(initial_speed, "initial_speed", "m/s")
+    fast = _forward_fast(v, m, segs, 0.0, 0.0, gravity, work=False)
+    if fast is not None:
+        return fast["distance"]
+    return _runout_distance_general(v, m, segs, 0.0, 0.0, gravity).distance
 
 
 @dataclass(frozen=True)
@@ -2155,13 +3193,28 @@ def speed_from_runout(
         The vehicle could not have come to rest there, or its rotational
         energy alone exceeds the work.
     """
-    m = check_positive(mass, "mass", "kg")
+    m = _positive(mass, "mass", "kg")
     segs = _check_segments(segments)
+    fast = _speed_from_runout_fast(m, segs, end_speed, yaw_rate, radius_of_gyration, gravity)
+    if fast is not None:
+        return fast
+    return _speed_from_runout_general(m, segs, end_speed, yaw_rate, radius_of_gyration, gravity)
+
+
+def _speed_from_runout_general(
+    m: Array,
+    segs: tuple[PathSegment, ...],
+    end_speed: ArrayLike,
+    yaw_rate: ArrayLike,
+    radius_of_gyration: ArrayLike,
+    gravity: float,
+) -> RunoutSpeed:
+    """:func:`speed_from_runout` through the deceleration laws (any friction, any shapes)."""
     prof = backward_runout([s.law(m, gravity) for s in segs], end_speed)
     work = _itemise(segs, m, gravity, prof.distances, prof.friction_distances, prof.entry_losses)
     energy = 0.5 * m * prof.initial_speed**2
-    w = check_finite(yaw_rate, "yaw_rate")
-    i = check_nonnegative(radius_of_gyration, "radius_of_gyration", "m")
+    w = _finite(yaw_rate, "yaw_rate")
+    i = _nonnegative(radius_of_gyration, "radius_of_gyration", "m")
     v2 = prof.initial_speed**2 - i**2 * w**2
     if np.any(v2 < 0):
         raise NoSolutionError(
@@ -2218,9 +3271,9 @@ def integrate_runout(
     Same model as :func:`runout_distance`, integrated in time by
     :func:`integrate_laws`; returns the speed–distance history for figures.
     """
-    m = check_positive(mass, "mass", "kg")
+    m = _positive(mass, "mass", "kg")
     segs = _check_segments(segments)
-    v = check_nonnegative(initial_speed, "initial_speed", "m/s")
+    v = _nonnegative(initial_speed, "initial_speed", "m/s")
     ve = float(_energy_speed(v, yaw_rate, radius_of_gyration))
     tr = integrate_laws(ve, _forward_laws(segs, m, gravity), rtol=rtol, atol=atol)
     ext = (*segs, dataclasses.replace(segs[-1], rotation_arc=0.0, kerb_height=0.0, kerb_loss=0.0))

@@ -12,6 +12,7 @@ Two types:
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, Literal
 
 import numpy as np
@@ -246,7 +247,7 @@ class _VehicleResult:
     gyration: Any
     segments: tuple[runout.PathSegment, ...]
     spec: VehicleRunout
-    backward: runout.RunoutSpeed
+    backward: Any  # runout.RunoutSpeed, or its work, time and speed on Monte-Carlo arrays
     speed_from_runout: Any
     runout_energy: Any
     impact_energy: Any
@@ -260,9 +261,13 @@ def _vehicle(name: str, r: VehicleRunout, case: Case, where: str) -> _VehicleRes
     gyr = _radius_of_gyration(veh)
     work_mass = m if r.weight is None else r.weight / STANDARD_GRAVITY
     segs = tuple(s.segment(veh, f"{where}.segments[{j}]") for j, s in enumerate(r.segments))
-    back = runout.speed_from_runout(work_mass, segs, end_speed=r.end_speed)
+    # on Monte-Carlo arrays: what the balance shows of speed_from_runout, with the forward
+    # round trip from the same laws (runout._balance_arrays); else speed_from_runout
+    back = runout._balance_arrays(work_mass, segs, end_speed=r.end_speed)
+    if back is None:
+        back = runout.speed_from_runout(work_mass, segs, end_speed=r.end_speed)
     # the run-out energy is the work plus what is left where the path ends
-    energy = back.work.total + 0.5 * m * r.end_speed**2
+    energy = _plus_kinetic(back.work.total, m, r.end_speed)
     v_back = runout.post_impact_speed(
         energy, m, r.yaw_rate_after, _needs_gyration(r.yaw_rate_after, gyr, where)
     )
@@ -271,9 +276,9 @@ def _vehicle(name: str, r: VehicleRunout, case: Case, where: str) -> _VehicleRes
     rec = None
     predicted = None
     if v_after is not None:
-        impact = runout.kinetic_energy(
+        impact = runout._kinetic_total(
             m, v_after, r.yaw_rate_after, _needs_gyration(r.yaw_rate_after, gyr, where)
-        ).total
+        )
         rec = runout.reconcile(impact, energy)
         # forward check: the run-out the impact-derived energy would give on the same path;
         # on a deterministic solve only — on Monte-Carlo arrays it would double the run's time
@@ -284,6 +289,87 @@ def _vehicle(name: str, r: VehicleRunout, case: Case, where: str) -> _VehicleRes
     return _VehicleResult(
         name, m, work_mass, gyr, segs, r, back, v_back, energy, impact, rec, predicted
     )
+
+
+def _plus_kinetic(work: Any, mass: Any, end_speed: Any) -> Any:
+    """``work + 0.5 * mass * end_speed**2``, J, in a new array.
+
+    At rest where the path ends (``end_speed`` the number 0) and with a finite
+    mass that adds ±0, and a work is never −0: ``work + 0.0``, without the two
+    temporaries of the mass term.
+    """
+    m = np.asarray(mass, dtype=float)
+    if (
+        np.ndim(work) > 0
+        and np.ndim(end_speed) == 0
+        and end_speed == 0
+        and np.shape(work) == np.broadcast_shapes(np.shape(work), m.shape)
+        and (m.size == 0 or (math.isfinite(m.min()) and math.isfinite(m.max())))
+    ):
+        return np.add(work, 0.0)
+    return work + 0.5 * mass * end_speed**2
+
+
+def _all_zero(x: Any) -> bool:
+    """``np.all(np.asarray(x) == 0)``: no element is non-zero (NaN is non-zero either way)."""
+    a = np.asarray(x)
+    if a.size and a.flat[0] != 0:
+        return False
+    return not np.any(a)
+
+
+def _all_within(x: Any, tol: Any) -> bool:
+    """``np.all(np.abs(x) <= tol)``; for a number ``tol`` by two reductions."""
+    a = np.asarray(x)
+    if np.ndim(tol) or a.size == 0:
+        return bool(np.all(np.abs(a) <= tol))
+    return bool(-tol <= a.min() and a.max() <= tol)
+
+
+#: Samples per block of the checks below (their temporaries stay in the cache).
+_BLOCK = 1 << 15
+
+
+def _blocks(*arrays: Any) -> list[tuple[int, int]] | None:
+    """Block bounds over 1-D arrays of one length; None for anything else."""
+    shapes = {np.shape(a) for a in arrays}
+    if len(shapes) != 1 or len(shape := shapes.pop()) != 1:
+        return None
+    return [(s, min(shape[0], s + _BLOCK)) for s in range(0, shape[0], _BLOCK)]
+
+
+def _ends_at(distance: Any, path: Any) -> bool:
+    """``np.all(np.abs(distance - path) <= 1e-6 * np.maximum(path, 1e-9))``, in blocks."""
+    blocks = _blocks(distance, path)
+    if blocks is None:
+        return bool(np.all(np.abs(distance - path) <= 1e-6 * np.maximum(path, 1e-9)))
+    for s, e in blocks:
+        miss = np.subtract(distance[s:e], path[s:e])
+        np.abs(miss, out=miss)
+        limit = np.maximum(path[s:e], 1e-9)
+        np.multiply(limit, 1e-6, out=limit)
+        if not np.all(miss <= limit):
+            return False
+    return True
+
+
+def _allclose(a: Any, b: Any, rtol: float) -> bool:
+    """``np.allclose(a, b, rtol=rtol)``, in blocks: its test ``|a − b| <= atol + rtol |b|``
+    (atol 1e-8) with finite b decides the usual case; anything else goes to np.allclose."""
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    blocks = _blocks(x, y)
+    if blocks is None:
+        return bool(np.allclose(a, b, rtol=rtol))
+    with np.errstate(invalid="ignore"):
+        for s, e in blocks:
+            miss = np.subtract(x[s:e], y[s:e])
+            np.abs(miss, out=miss)
+            limit = np.abs(y[s:e])
+            np.multiply(limit, rtol, out=limit)
+            np.add(limit, 1e-8, out=limit)  # atol + rtol |b|
+            if not (np.all(miss <= limit) and np.all(np.isfinite(limit))):
+                return bool(np.allclose(a, b, rtol=rtol))
+    return True
 
 
 def _mean_segment(seg: runout.PathSegment) -> runout.PathSegment:
@@ -313,6 +399,13 @@ ITEM_LABELS = (
     "Run-out work, speeds after the impact and the energy balance (§11–12)",
 )
 def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> AnalysisOutput:
+    # the same mass, energy and speed arrays go through several core functions here, and
+    # none is changed in place: each one's range is found once for all their input checks
+    with runout._same_arrays():
+        return _energy_balance(spec, case)
+
+
+def _energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> AnalysisOutput:
     where = f"analyses.{spec.name}.runouts"
     results = [_vehicle(r.vehicle, r, case, f"{where}[{j}]") for j, r in enumerate(spec.runouts)]
     names = tuple(r.name for r in results)
@@ -320,7 +413,7 @@ def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> Anal
     item_rows = []
     for key, label in ITEM_LABELS:
         values = [r.backward.work.items[key] for r in results]
-        if all(np.all(np.asarray(x) == 0) for x in values):
+        if all(_all_zero(x) for x in values):
             continue
         item_rows.append((label, *(v(x, "energy") for x in values)))
     item_rows.append(("total work", *(v(r.backward.work.total, "energy") for r in results)))
@@ -375,18 +468,20 @@ def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> Anal
     warnings: list[str] = []
     tol = spec.tolerance
     for r in results:
-        fwd = runout.runout_distance(r.backward.initial_speed, r.work_mass, r.segments)
+        # the distance alone (runout_distance(...).distance without its itemised work)
+        fwd_distance = getattr(r.backward, "round_trip", None)
+        if fwd_distance is None:
+            fwd_distance = runout._forward_distance(
+                r.backward.initial_speed, r.work_mass, r.segments
+            )
         path = r.backward.work.distance
-        ends = np.abs(fwd.distance - path) <= 1e-6 * np.maximum(path, 1e-9)
-        if np.any(np.asarray(r.spec.end_speed) > 0):
-            ends = np.ones_like(
-                ends, dtype=bool
-            )  # the vehicle leaves the path: nothing to compare
+        # the vehicle leaves the path where it ends at a speed: nothing to compare
+        ends = bool(np.any(np.asarray(r.spec.end_speed) > 0)) or _ends_at(fwd_distance, path)
         checks.append(
             Check(
                 f"{r.name}: forward run-out from the backward speed ends at the rest position",
-                bool(np.all(ends)),
-                v(fwd.distance, "length"),
+                ends,
+                v(fwd_distance, "length"),
                 v(path, "length"),
                 "1e-6 relative",
             )
@@ -396,7 +491,7 @@ def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> Anal
             checks.append(
                 Check(
                     f"{r.name}: run-out work agrees with the impact energy",
-                    bool(np.all(np.abs(rel) <= tol)),
+                    _all_within(rel, tol),
                     v(r.runout_energy, "energy"),
                     v(r.impact_energy, "energy"),
                     f"{float(np.mean(tol)):.0%} relative",
@@ -405,7 +500,10 @@ def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> Anal
                 )
             )
         if r.spec.weight is not None:
-            ratio = float(np.mean(r.work_mass / r.mass - 1.0))
+            ratio = np.asarray(r.work_mass / r.mass)
+            ratio = float(
+                np.mean(np.subtract(ratio, 1.0, out=ratio) if ratio.ndim else ratio - 1.0)
+            )
             if abs(ratio) > 1e-9:
                 # only a small mismatch reads as the paper's rounding of G to 1000 kp
                 why = " (as the paper rounds G to 1000 kp)" if abs(ratio) <= 0.025 else ""
@@ -416,15 +514,21 @@ def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> Anal
 
     collision = None
     if all(r.spec.speed_before is not None and r.impact_energy is not None for r in results):
-        e0 = sum(
-            runout.kinetic_energy(
+        e0: Any = 0
+        for j, r in enumerate(results):
+            before = runout._kinetic_total(
                 r.mass,
                 r.spec.speed_before,
                 r.spec.yaw_rate_before,
                 _needs_gyration(r.spec.yaw_rate_before, r.gyration, f"{where}[{j}]"),
-            ).total
-            for j, r in enumerate(results)
-        )
+            )
+            # sum(...): 0 + E_1 + E_2 ...; a kinetic energy is never −0, 0 + E_1 is E_1
+            if j == 0:
+                e0 = before
+            elif isinstance(e0, np.ndarray) and e0.ndim and e0.shape == np.shape(before):
+                e0 = np.add(e0, before, out=e0)
+            else:
+                e0 = e0 + before
         collision = runout.collision_energy_balance(
             e0, [r.impact_energy for r in results], [r.runout_energy for r in results]
         )
@@ -450,17 +554,12 @@ def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> Anal
                 ),
             )
         )
+        balance = collision.deformation_energy + collision.post_impact_energy
         checks.append(
             Check(
                 "initial energy = deformation + post-impact energy",
-                bool(
-                    np.allclose(
-                        collision.deformation_energy + collision.post_impact_energy,
-                        collision.initial_energy,
-                        rtol=1e-12,
-                    )
-                ),
-                v(collision.deformation_energy + collision.post_impact_energy, "energy"),
+                _allclose(balance, collision.initial_energy, rtol=1e-12),
+                v(balance, "energy"),
                 v(collision.initial_energy, "energy"),
                 "1e-12 relative",
             )
