@@ -132,6 +132,9 @@ def _reason(exc: CrashReconError) -> str:
 
 
 def _take(values: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, np.ndarray]:
+    n = next(iter(values.values())).shape[0] if values else 0
+    if idx.size == n and (n == 0 or (idx[0] == 0 and idx[-1] == n - 1)):
+        return values  # idx is arange(n): every sample, no copy
     return {k: v[idx] for k, v in values.items()}
 
 
@@ -190,7 +193,7 @@ KEEP_BUDGET = 64 * 2**20
 
 #: Half-width of a percentile's bracket, in binomial standard deviations of
 #: the rank estimated from the first piece of samples (see :class:`_Stream`).
-WINDOW_SIGMAS = 8.0
+WINDOW_SIGMAS = 6.0
 
 _QUANTILES = (0.05, 0.5, 0.95)
 _BLOCK = 32_768
@@ -207,13 +210,14 @@ class _Stream:
     median), so a large mean does not cancel the spread. Each percentile of
     ``np.percentile``'s linear method is bracketed by a window of values chosen
     from the first piece (±``WINDOW_SIGMAS`` binomial standard deviations of
-    the rank, ~2 % of the samples); later pieces add how many of their values
+    the rank, ~1 % of the samples); later pieces add how many of their values
     fall below each window and keep those inside it. At the end the counts
     prove that the two order statistics each percentile needs lie inside
     their window, and a selection among the kept values gives them exactly —
     the same numbers as ``np.percentile`` on all samples. The samples of a
-    Monte-Carlo run are independent draws, so a miss is a < 1e-14 event; it is
-    detected, never papered over (:class:`_WindowMissError`). Angles are first
+    Monte-Carlo run are independent draws, so a miss is a ~1e-9 event; it is
+    detected, never papered over (:class:`_WindowMissError`), and the run is
+    repeated keeping every sample. Angles are first
     unwrapped by whole turns to within ±π of the first piece's circular mean,
     so that 359° and 1° average to 0°, not 180°; their statistics are those of
     the unwrapped angles.
@@ -244,10 +248,12 @@ class _Stream:
         if a.size == 0:
             return
         if self.kind == "angle":
-            _, _, unwrapped = circular_spread(a)
+            # the reference from a subsample: any angle near the bulk unwraps the same
+            _, _, unwrapped = circular_spread(a if a.size <= 49_152 else a[:: a.size // 32_768])
             self.ref = float(np.median(unwrapped))
             a = self._unwrap(a)
-        sub = a if a.size <= 65_536 else a[:: a.size // 65_536]
+        # ~32 768 values: a larger subsample costs more to select than it saves later
+        sub = a if a.size <= 49_152 else a[:: a.size // 32_768]
         m = sub.size
         probs = []
         for q in _QUANTILES:
