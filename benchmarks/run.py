@@ -609,6 +609,9 @@ def child_mc(case_ref: str, samples: int, seed: int, variant: str) -> dict[str, 
     }
 
 
+#: Runs of the default Monte-Carlo variant (the best is reported, with the spread).
+MC_REPEATS = 3
+
 #: run_monte_carlo keyword arguments of each measured variant (the first is the default call).
 MC_VARIANTS: dict[str, dict[str, Any]] = {
     "default": {},
@@ -665,12 +668,23 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
     ref, name = found
     results = []
     for variant in variants:
-        try:
-            r = _child(["--child-mc", ref, str(samples), str(seed), variant], timeout=1800)
-        except (RuntimeError, subprocess.TimeoutExpired) as exc:
-            report.add("2 MC", f"{label}, {variant}", fmt_n(samples), f"error: {exc}")
+        runs = []
+        # the default call is timed best of MC_REPEATS (as part 1 times best of 3): on a
+        # shared VM one run can take 20 % longer than the next; the spread is shown
+        for _ in range(MC_REPEATS if variant == "default" else 1):
+            try:
+                runs.append(
+                    _child(["--child-mc", ref, str(samples), str(seed), variant], timeout=1800)
+                )
+            except (RuntimeError, subprocess.TimeoutExpired) as exc:
+                report.add("2 MC", f"{label}, {variant}", fmt_n(samples), f"error: {exc}")
+                break
+        if not runs:
             continue
-        results.append(r)
+        best = min(runs, key=lambda r: r["seconds"])
+        best["all_seconds"] = [r["seconds"] for r in runs]
+        best["all_peak_rss"] = [r["peak_rss"] for r in runs]
+        results.append(best)
     if not results:
         return
     report.raw["monte_carlo"] = {"case": name, "runs": results}
@@ -686,10 +700,17 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
         # The targets are for 10⁶ samples; a --quick run shows the numbers without a verdict.
         default = r["variant"] == "default" and samples >= 10**6
         workers = "workers=" in r["variant"]
+        spread = r["all_seconds"]
         time_text = (
             f"{r['seconds']:.2f} s (process {r['process_seconds']:.2f} s); "
             f"{r['invalid']} invalid samples"
         )
+        if len(spread) > 1:
+            time_text = (
+                f"best of {len(spread)}: {time_text}; all runs "
+                + ", ".join(f"{x:.2f}" for x in spread)
+                + " s"
+            )
         report.add(
             "2 MC",
             f"wall time, {r['variant']}" + (f" {marker}" if r is first else ""),
@@ -699,8 +720,8 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
             verdict(r["seconds"] <= TARGET_MC_SECONDS) if default else "",
         )
         mem_text = (
-            f"{fmt_bytes(r['peak_rss'])} (+{fmt_bytes(r['peak_rss_increase'])} over the loaded "
-            "case)"
+            f"{fmt_bytes(max(r['all_peak_rss']))} (+{fmt_bytes(r['peak_rss_increase'])} over "
+            "the loaded case; the largest of the runs)"
         )
         if workers:
             mem_text += f"; largest worker {fmt_bytes(r['largest_worker_peak_rss'])}"
@@ -710,7 +731,7 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
             fmt_n(samples),
             mem_text,
             f"≤ {fmt_bytes(TARGET_MC_BYTES)}" if default else "",
-            verdict(r["peak_rss"] <= TARGET_MC_BYTES) if default else "",
+            verdict(max(r["all_peak_rss"]) <= TARGET_MC_BYTES) if default else "",
         )
 
 

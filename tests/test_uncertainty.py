@@ -432,3 +432,18 @@ def test_cli_chunk_size_defaults_to_the_runners():
 
     assert inspect.signature(cli.solve).parameters["chunk_size"].default == DEFAULT_CHUNK
     assert f"sensitivity, {DEFAULT_CHUNK:_}, console" in inspect.getsource(cli)
+
+
+@pytest.mark.parametrize("example", ["seed-s9-right-angle", "seed-s12-energy-balance"])
+def test_every_summarised_output_has_a_declared_kind(example):
+    # a field no table shows is labelled by its result class, never left as "SI"
+    # (a PDOF in degrees labelled SI would claim radians)
+    from importlib.resources import files
+
+    text = (files("crashrecon") / "examples" / f"{example}.yaml").read_text()
+    text = text.replace('speed: "12 m/s"}', 'speed: {uniform: {low: "11 m/s", high: "13 m/s"}}}')
+    text = text.replace("friction: 0.35", "friction: {uniform: {low: 0.3, high: 0.4}}")
+    mc = run_monte_carlo(load_case_text(text), 3000, seed=1, sensitivity=None)
+    assert mc.stats
+    assert not [s.path for s in mc.stats if s.kind == "si"]
+    assert not [s.path for s in mc.stats if s.path.endswith("pdof_deg")]

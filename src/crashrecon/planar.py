@@ -128,6 +128,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
@@ -455,6 +456,17 @@ class VehicleImpact(Result):
     linear_momentum_residual: Array
     angular_momentum_residual: Array
 
+    # kinds of the fields no table shows (the Monte-Carlo statistics); pdof_deg
+    # restates pdof in degrees and is not summarised
+    field_kinds = MappingProxyType(
+        {
+            "pdof_deg": None,
+            "pdof_clock": "dimensionless",
+            "yaw_rate_at_max_compression": "angular_velocity",
+            "angular_momentum_residual": "angular_impulse",
+        }
+    )
+
 
 @dataclass(frozen=True)
 class PlanarImpact(Result):
@@ -544,6 +556,14 @@ class PlanarImpact(Result):
     angular_momentum_residual: Array
     restitution: Array
     friction: Array
+
+    field_kinds = MappingProxyType(
+        {
+            "energy_loss_at_max_compression": "energy",
+            "angular_momentum_residual": "angular_impulse",
+            "friction": "dimensionless",
+        }
+    )
 
 
 @dataclass(frozen=True)

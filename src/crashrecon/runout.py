@@ -75,6 +75,7 @@ import math
 import weakref
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, TypeAlias
 
 import numpy as np
@@ -812,6 +813,15 @@ class EnergyReconciliation(Result):
     runout_energy: Array
     difference: Array
     relative_difference: Array
+
+    field_kinds = MappingProxyType(
+        {
+            "impact_energy": "energy",
+            "runout_energy": "energy",
+            "difference": "energy",
+            "relative_difference": "dimensionless",
+        }
+    )
 
 
 def reconcile(impact_energy: ArrayLike, runout_energy: ArrayLike) -> EnergyReconciliation:

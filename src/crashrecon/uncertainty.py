@@ -11,6 +11,14 @@ silently dropped. Chunks draw from independent streams spawned from one seed
 (:class:`numpy.random.SeedSequence`), so the result depends only on the seed
 and the chunk size, not on how many workers ran the chunks, or where.
 
+Each chunk is reduced as it arrives (:class:`_Tracker`): every output's
+mean, standard deviation and 5/50/95 % percentiles are accumulated exactly
+(:class:`_Stream`: the same numbers as numpy on all samples at once), and the
+samples themselves are kept only for the outputs a case names (all of them
+while they fit in ``KEEP_BUDGET``). A run of 10⁶ samples therefore holds its
+inputs, the named outputs and the chunks in flight, not 10⁶ values of every
+one of ~100 outputs.
+
 Sensitivity: one-at-a-time elasticities ``∂ln y/∂ln x`` and swings of each
 output between an input's 5 % and 95 % quantiles (the tornado chart), and the
 global first-order and total Sobol indices (Saltelli sampling with the Jansen
@@ -676,7 +684,10 @@ class MonteCarloResult:
     samples_requested, samples_done
         ``samples_done < samples_requested`` only if the run was interrupted.
     outputs
-        Per analysis, the output over its valid samples (arrays in the tables).
+        Per analysis, its output over the valid samples: a result field holds its
+        samples (an array) where they were kept (see ``keep_samples`` of
+        :func:`run_monte_carlo`), else its :class:`OutputStats`; table and check
+        cells hold the :class:`OutputStats` of what they show.
     valid
         Per analysis, a boolean mask over the samples done.
     inputs
