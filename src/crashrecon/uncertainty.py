@@ -458,16 +458,7 @@ class _Tracker:
         _walk_arrays((out.tables, out.checks), f"{self.name}:tables", found, n)
         self.paths = {k: p for k, (_, p) in found.items()}
         field_kinds = _field_kinds(out, self.name)
-        cell_kinds: dict[int, str] = {}
-        for table in out.tables:
-            for row in table.rows:
-                for cell in row:
-                    if isinstance(cell, Value) and isinstance(cell.si, np.ndarray):
-                        cell_kinds.setdefault(id(cell.si), cell.kind)
-        for check in out.checks:
-            for val in (check.measured, check.expected):
-                if val is not None and isinstance(val.si, np.ndarray):
-                    cell_kinds.setdefault(id(val.si), val.kind)
+        cell_kinds = _cell_kinds(out)
         declared = _declared_kinds(out.result, self.name)
         for k, (arr, path) in found.items():
             if path in declared and declared[path] is None:
@@ -885,12 +876,8 @@ def _chunk_job(
     return values, results
 
 
-def _field_kinds(out: AnalysisOutput, name: str) -> dict[str, str]:
-    """Kinds of result fields, from the table cells that show the same arrays.
-
-    A result field gets the kind its analysis declared when it put that very
-    array in a table or check; fields shown nowhere are reported in SI ("si").
-    """
+def _cell_kinds(out: AnalysisOutput) -> dict[int, str]:
+    """The kind of every array a table cell or a check shows, by the array's identity."""
     by_id: dict[int, str] = {}
     for table in out.tables:
         for row in table.rows:
@@ -901,6 +888,16 @@ def _field_kinds(out: AnalysisOutput, name: str) -> dict[str, str]:
         for val in (check.measured, check.expected):
             if val is not None and isinstance(val.si, np.ndarray):
                 by_id.setdefault(id(val.si), val.kind)
+    return by_id
+
+
+def _field_kinds(out: AnalysisOutput, name: str) -> dict[str, str]:
+    """Kinds of result fields, from the table cells that show the same arrays.
+
+    A result field gets the kind its analysis declared when it put that very
+    array in a table or check; fields shown nowhere are reported in SI ("si").
+    """
+    by_id = _cell_kinds(out)
     kinds: dict[str, str] = {}
 
     def walk(obj: Any, prefix: str) -> None:
