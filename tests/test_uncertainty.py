@@ -382,7 +382,7 @@ def test_a_check_failing_in_one_chunk_fails_the_run():
             title="t",
             result=R(x),
             checks=(Check("c", passed, Value(x, "speed")),),
-            warnings=(f"w{passed}",),
+            warnings=(f"w{passed}", f"car2: weight {x[0] + 1:.1f} % off", "car1: weight 1 % off"),
         )
 
     tr = _Tracker("a", 30, "all", set())
@@ -390,7 +390,14 @@ def test_a_check_failing_in_one_chunk_fails_the_run():
     tr.add(0, 0, [(np.arange(10), piece(np.full(10, 1.0), True))])
     out, _ = tr.finish()
     assert out.checks[0].passed is False
-    assert out.warnings == ("wFalse", "wTrue")
+    # distinct warnings are all kept; one that differs only in its numbers is said
+    # once, as the first chunk says it
+    assert out.warnings == (
+        "wTrue",
+        "car2: weight 2.0 % off",
+        "car1: weight 1 % off",
+        "wFalse",
+    )
     # kept samples come in chunk order, whatever order the chunks finished in
     assert np.array_equal(out.result.x, np.r_[np.full(10, 1.0), np.full(10, 2.0)])
     assert out.checks[0].measured.si.mean == pytest.approx(1.5)

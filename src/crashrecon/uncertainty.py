@@ -132,6 +132,10 @@ def substitute(case: Case, values: dict[str, Any]) -> Case:
 _NUMBER = re.compile(r"[-+]?\d[\d.,e+-]*(\s*\(and \d+ more\))?")
 
 
+#: a number that stands alone (not the 2 of "car2"): what differs between chunks
+_MEASURED = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?")
+
+
 def _reason(exc: CrashReconError) -> str:
     if isinstance(exc, InputError):
         tail = exc.reason if exc.reason is not None else f"outside {exc.valid}"
@@ -448,7 +452,8 @@ class _Tracker:
         self.slots: dict[int, np.ndarray] = {}
         self.segments: dict[int, tuple[int, int]] = {}  # chunk -> (offset, count)
         self.passed: list[list[bool | None]] = []
-        self.warnings: dict[str, None] = {}
+        # pattern (numbers masked) -> (chunk, position, text) of its earliest chunk
+        self.warnings: dict[str, tuple[int, int, str]] = {}
 
     def _setup(self, out: AnalysisOutput, n: int) -> None:
         self.template, self.n_template = out, n
@@ -508,7 +513,11 @@ class _Tracker:
                 if i >= len(self.passed):
                     self.passed.append([])
                 self.passed[i].append(check.passed)
-            self.warnings.update(dict.fromkeys(out.warnings))
+            for j, w in enumerate(out.warnings):
+                # the same warning with each chunk's own numbers is said once, as the
+                # earliest chunk says it (whatever order the chunks finish in)
+                key, here = _MEASURED.sub("#", w), (chunk, j, w)
+                self.warnings[key] = min(self.warnings.get(key, here), here)
             count += n
         self.segments[chunk] = (offset, count)
 
@@ -578,7 +587,11 @@ class _Tracker:
             for i, c in enumerate(checks)
         )
         out = dataclasses.replace(
-            tmpl, result=result, tables=tables, checks=checks, warnings=tuple(self.warnings)
+            tmpl,
+            result=result,
+            tables=tables,
+            checks=checks,
+            warnings=tuple(w for _, _, w in sorted(self.warnings.values())),
         )
         return out, summaries
 
