@@ -301,18 +301,18 @@ def test_cli_monte_carlo_json_and_plots(tmp_path):
     seed=st.integers(0, 2**16),
 )
 def test_fast_percentiles_equal_numpys_bit_for_bit(n, shape, seed):
-    from crashrecon.uncertainty import percentiles
+    from crashrecon.uncertainty import _stats_of
 
     rng = np.random.default_rng(seed)
     a = {
         "normal": lambda: rng.normal(3.0, 2.0, n),
-        "sorted": lambda: np.sort(rng.normal(0.0, 1.0, n)),  # misleads the subsample
+        "sorted": lambda: np.sort(rng.normal(0.0, 1.0, n)),
         "ties": lambda: np.round(rng.normal(0.0, 2.0, n)),
         "constant": lambda: np.full(n, 7.25),
         "heavy": lambda: rng.standard_cauchy(n),
     }[shape]()
-    q = [5, 50, 95, 0, 100, 12.5]
-    assert np.array_equal(percentiles(a, q), np.percentile(a, q))
+    st_a = _stats_of(a, "x", "length")
+    assert [st_a.p5, st_a.p50, st_a.p95] == list(np.percentile(a, [5, 50, 95]))
 
 
 def _stream_of(pieces, kind="speed"):
@@ -454,3 +454,11 @@ def test_every_summarised_output_has_a_declared_kind(example):
     assert mc.stats
     assert not [s.path for s in mc.stats if s.kind == "si"]
     assert not [s.path for s in mc.stats if s.path.endswith("pdof_deg")]
+
+
+@pytest.mark.parametrize("chunk_size", [0, 2.5, True])
+def test_a_chunk_size_that_is_not_a_positive_integer_is_refused(chunk_size):
+    from crashrecon.errors import InputError
+
+    with pytest.raises(InputError, match="chunk_size"):
+        run_monte_carlo(_case(), 100, seed=1, chunk_size=chunk_size)

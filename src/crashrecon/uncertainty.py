@@ -53,7 +53,6 @@ __all__ = [
     "MonteCarloResult",
     "OutputStats",
     "Sensitivity",
-    "percentiles",
     "run_monte_carlo",
     "sample_inputs",
     "sensitivity_oat",
@@ -337,7 +336,7 @@ class _Stream:
                 a = np.asarray(samples, dtype=float)
                 a = a[np.isfinite(a)]
                 pct = list(
-                    percentiles(self._unwrap(a) if self.kind == "angle" else a, [5, 50, 95])
+                    np.percentile(self._unwrap(a) if self.kind == "angle" else a, [5, 50, 95])
                 )
                 break
             part = np.partition(inside, (r, r2) if r2 != r else r)
@@ -788,75 +787,12 @@ def circular_spread(a: np.ndarray) -> tuple[float, float, np.ndarray]:
     return mean + shift, sd, unwrapped + shift
 
 
-def percentiles(a: np.ndarray, q: Sequence[float]) -> np.ndarray:
-    """``np.percentile(a, q)`` (linear interpolation) of a finite 1-D array, exactly,
-    about three times faster for large ``a``.
-
-    Each pair of order statistics the interpolation needs is bracketed by a
-    window taken from a sorted subsample of ~8000 values, ±8 binomial standard
-    deviations of the rank wide; the elements below the window are counted and
-    only those inside it are selected. The counts prove that the wanted ranks
-    lie inside; where they do not (a subsample that misleads, as for sorted or
-    heavily tied data) the whole array is selected, as numpy does.
-    """
-    a = np.asarray(a, dtype=float)
-    qs = np.asarray(q, dtype=float) / 100.0
-    n = a.size
-    if n < 65_536:
-        return np.percentile(a, q)
-    virtual = (n - 1) * qs  # numpy's virtual index for method "linear", same rounding
-    below_idx = np.floor(virtual).astype(np.int64)
-    frac = virtual - below_idx
-    sub = np.sort(a[:: n // 8192])
-    m = sub.size
-    out = np.empty(qs.size)
-    for j, (k, t) in enumerate(zip(below_idx, frac, strict=True)):
-        k = int(min(max(k, 0), n - 1))
-        k2 = min(k + 1, n - 1)
-        p = k / (n - 1)
-        centre = p * (m - 1)
-        half = 8.0 * math.sqrt(m * p * (1.0 - p)) + 8.0
-        lo = sub[max(int(centre - half), 0)]
-        hi = sub[min(math.ceil(centre + half), m - 1)]
-        n_below = int(np.count_nonzero(a < lo))
-        inside = a[(a >= lo) & (a <= hi)]
-        r, r2 = k - n_below, k2 - n_below
-        if r >= 0 and r2 < inside.size:
-            part = np.partition(inside, (r, r2) if r2 != r else r)
-            x, y = part[r], part[r2]
-        else:
-            part = np.partition(a, (k, k2) if k2 != k else k)
-            x, y = part[k], part[k2]
-        # numpy's lerp, which is exact at both ends
-        diff = y - x
-        out[j] = y - diff * (1.0 - t) if t >= 0.5 else x + diff * t
-    return out
-
-
-def _mean_sd(a: np.ndarray, shift: float) -> tuple[float, float]:
-    """Mean and sample standard deviation; the sums are taken about ``shift`` (the
-    median) so that a large mean does not cancel the spread."""
-    n = a.size
-    d = a - shift
-    s1 = float(d.sum())
-    mean = shift + s1 / n
-    if n < 2:
-        return mean, 0.0
-    var = (float(np.einsum("i,i->", d, d)) - s1 * s1 / n) / (n - 1)
-    return mean, math.sqrt(max(var, 0.0))
-
-
 def _stats_of(arr: np.ndarray, path: str, kind: str) -> OutputStats:
-    a = np.asarray(arr, dtype=float)
-    if not math.isfinite(float(a.sum())):  # a finite sum means every value is finite
-        a = a[np.isfinite(a)]
-    if a.size == 0:
-        return OutputStats(path, kind, 0, math.nan, math.nan, math.nan, math.nan, math.nan)
-    if kind == "angle":  # unwrapped around the circular mean, as _Stream does
-        a = circular_spread(a)[2]
-    p5, p50, p95 = percentiles(a, [5, 50, 95])
-    mean, sd = _mean_sd(a, float(p50))
-    return OutputStats(path, kind, int(a.size), mean, sd, float(p5), float(p50), float(p95))
+    """Statistics of all samples at once: a :class:`_Stream` fed in one piece (with
+    every sample at hand, so a missed bracket falls back to numpy's selection)."""
+    stream = _Stream(kind)
+    stream.add(arr)
+    return stream.stats(path, arr)
 
 
 # ---------------------------------------------------------------------------
@@ -983,8 +919,8 @@ def run_monte_carlo(
         )
     if not isinstance(samples, int) or samples < 2:
         raise InputError("samples", samples, "an integer >= 2")
-    if chunk_size < 1:
-        raise InputError("chunk_size", chunk_size, ">= 1")
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise InputError("chunk_size", chunk_size, "an integer >= 1")
     if seed is not None and (not isinstance(seed, int) or seed < 0):
         raise InputError("seed", seed, "an integer >= 0")
     dists = uncertain_inputs(case)
@@ -1093,6 +1029,7 @@ def run_monte_carlo(
                 chunk_size=chunk_size,
                 workers=workers,
                 client=client,
+                progress=progress,
                 sensitivity=sensitivity,
                 sobol_samples=sobol_samples,
                 keep_samples="all",
@@ -1337,19 +1274,20 @@ def summary_tables(mc: MonteCarloResult) -> tuple[Table, ...]:
             ),
         )
     )
+    inputs = [_stats_of(v, p, _input_kind(p, mc)) for p, v in mc.inputs.items()]
     tables.append(
         Table(
             "Sampled inputs",
             ("input", "mean", "sd", "5 %", "95 %"),
             tuple(
                 (
-                    p,
-                    Value(float(np.mean(v)), _input_kind(p, mc)),
-                    Value(float(np.std(v, ddof=1)), _input_kind(p, mc)),
-                    Value(float(np.percentile(v, 5)), _input_kind(p, mc)),
-                    Value(float(np.percentile(v, 95)), _input_kind(p, mc)),
+                    st.path,
+                    Value(st.mean, st.kind),
+                    Value(st.sd, st.kind),
+                    Value(st.p5, st.kind),
+                    Value(st.p95, st.kind),
                 )
-                for p, v in mc.inputs.items()
+                for st in inputs
             ),
         )
     )
