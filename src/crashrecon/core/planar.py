@@ -185,6 +185,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crashrecon.core import _planar_solve
 from crashrecon.core._checks import (
     as_float_array,
     check_finite,
@@ -195,25 +196,16 @@ from crashrecon.core._checks import (
 from crashrecon.core._planar_blocks import (
     _block_shape,
     _build,
-    _outputs,
-    _run_blocks,
 )
 from crashrecon.core._result import Result
 from crashrecon.core.constants import STANDARD_GRAVITY
 from crashrecon.core.planar_body import (
-    _NO_DEST,
-    _NO_PAIR,
     PlanarBody,
     _Body,
     _check_pair,
     _components,
     _first_value,
     _index_text,
-    _Kin,
-    _kinematics,
-    _norm,
-    _normal,
-    _require_approach,
     _vector,
     direction_angle,
     pdof_clock,
@@ -222,7 +214,7 @@ from crashrecon.core.planar_results import (
     PlanarImpact,
     VehicleImpact,
 )
-from crashrecon.errors import InputError, NoSolutionError
+from crashrecon.errors import InputError
 
 __all__ = [
     "ImpactAssumptionCheck",
@@ -448,295 +440,8 @@ def impact(
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
 
-    def kernel(offset: int, dest: dict[str, Any], **kw: Any) -> dict[str, Any]:
-        b1, b2 = _bodies_from(kw, fixed2)
-        return _impact_block(
-            b1, b2, kw["cx"], kw["cy"], kw["theta"], kw["k"], kw["mu"], offset, dest, _Model(kw)
-        )
-
-    full = _run_blocks(kernel, arrays, shape, BLOCK_SIZE)
+    full = _planar_solve.solve(arrays, shape, fixed2, True, BLOCK_SIZE)
     return _build(full, fixed2, k, mu, shape, body1, body2, c)
-
-
-@dataclass
-class _Impulse:
-    """Impulse of one block in the contact frame (internal)."""
-
-    kin: _Kin
-    nx: Any
-    ny: Any
-    tx: Any
-    wn: Any
-    wt: Any
-    knn: Any
-    knt: Any
-    ktt: Any
-    pn: Any
-    pt: Any
-    f: Any
-    mu0: Any
-    sliding: Any
-    inverses: tuple[Any, Any, Any, Any]
-
-
-@dataclass
-class _Model:
-    """The restitution model's options of one block (internal; see :func:`_prepare`)."""
-
-    rho: Any = None
-    ratio: Any = None
-    of_critical: Any = None
-    energy: bool = False
-
-    def __init__(self, kw: dict[str, Any]) -> None:
-        self.rho = kw.get("rho")
-        self.ratio = kw.get("ratio")
-        self.of_critical = kw.get("of_critical")
-        self.energy = bool(kw.get("energy", False))
-
-
-_DEFAULT_MODEL = _Model({})
-
-
-def _impulse(
-    b1: _Body,
-    b2: _Body,
-    cx: Any,
-    cy: Any,
-    theta: Any,
-    k: Any,
-    mu: Any,
-    offset: int,
-    dest: dict[str, Any] = _NO_DEST,
-    model: _Model | None = None,
-) -> _Impulse:
-    """Impulse of one block: the critical (sticking) impulse, limited by friction.
-
-    The critical impulse solves ``K P* = ((1 + k) w_n, (1 + e_t) w_t)``:
-    Kudlich–Slibar's full impact ``e_t = k`` (``w' = −k w``), Brach's ``e_t``
-    (default 0, ``w'_t = 0``). Computed as ``(1 + k) K⁻¹ (w_n, ρ w_t)`` with
-    ``ρ = (1 + e_t)/(1 + k)`` (``ρ = 1``, not multiplied, for Kudlich–Slibar).
-    """
-    model = _DEFAULT_MODEL if model is None else model
-    kin = _kinematics(b1, b2, cx, cy, dest)
-    nx, ny = _normal(b1, b2, kin, theta, offset, dest)
-    tx = np.negative(ny, out=dest.get("tangent", _NO_PAIR)[0])
-    ty = nx
-    wn = np.add(kin.wx * nx, kin.wy * ny, out=dest.get("closing_speed"))
-    wt = kin.wx * tx + kin.wy * ty
-    _require_approach(wn, offset)
-    # Inverse effective mass K at C in the (n, t) frame.
-    r1n = kin.r1x * nx + kin.r1y * ny
-    r1t = kin.r1x * tx + kin.r1y * ty
-    im1 = 1.0 / b1.m
-    im2 = 1.0 / b2.m
-    iJ1 = 1.0 / b1.J
-    iJ2 = None
-    ims = im1 + im2
-    knn = ims + iJ1 * (r1t * r1t)
-    knt = -iJ1 * (r1n * r1t)
-    ktt = ims + iJ1 * (r1n * r1n)
-    if not b2.fixed:
-        r2n = kin.r2x * nx + kin.r2y * ny
-        r2t = kin.r2x * tx + kin.r2y * ty
-        iJ2 = 1.0 / b2.J
-        knn = knn + iJ2 * (r2t * r2t)
-        knt = knt - iJ2 * (r2n * r2t)
-        ktt = ktt + iJ2 * (r2n * r2n)
-    det = knn * ktt - knt * knt
-    # Critical impulse over (1 + k): K⁻¹ (w_n, ρ w_t); the full impact P_c = K⁻¹ w for ρ = 1.
-    wt_c = wt if model.rho is None else model.rho * wt
-    pnf = (ktt * wn - knt * wt_c) / det
-    ptf = (knn * wt_c - knt * wn) / det
-    stick_possible = pnf > 0.0
-    all_possible = bool(np.all(stick_possible))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if all_possible:
-            mu0 = np.divide(ptf, pnf, out=dest.get("critical_impulse_ratio"))
-        else:
-            mu0 = np.where(stick_possible, ptf / pnf, np.copysign(np.inf, wt))
-    if not all_possible and model.ratio is None:
-        tension = np.asarray(~stick_possible & np.isinf(mu))
-        if np.any(tension):
-            raise NoSolutionError(
-                "a full (sticking) impact would need a tensile normal impulse "
-                f"({_first_value(tension, pnf):.6g} N·s){_index_text(tension, offset)}: "
-                "this impact must slide; give a finite inter-vehicle friction coefficient",
-                mask=tension,
-                check="tension",
-                field="normal_impulse",
-            )
-    if model.ratio is not None or model.of_critical is not None:
-        pnc, ptc, sliding = _given_ratio(
-            model, mu0, stick_possible, all_possible, mu, wn, wt, knn, knt, offset, dest
-        )
-    else:
-        if not all_possible:
-            sliding = np.logical_or(np.abs(mu0) > mu, ~stick_possible, out=dest.get("sliding"))
-        else:
-            sliding = np.greater(np.abs(mu0), mu, out=dest.get("sliding"))
-        if np.any(sliding):
-            # Friction saturates in the direction the sticking impulse would need.
-            mup = np.minimum(np.maximum(mu0, -mu), mu)
-            if not all_possible:
-                with np.errstate(invalid="ignore"):
-                    mup = np.where(stick_possible, mup, mu * np.sign(wt))
-            mup = np.where(sliding, mup, 0.0)
-            pn_s = wn / (knn + knt * mup)
-            pnc = np.where(sliding, pn_s, pnf)
-            ptc = np.where(sliding, mup * pn_s, ptf)
-        else:
-            pnc, ptc = pnf, ptf
-    f = 1.0 + k
-    pn = np.multiply(f, pnc, out=dest.get("normal_impulse"))
-    pt = np.multiply(f, ptc, out=dest.get("tangential_impulse"))
-    if model.energy:
-        _require_no_energy_created(pn, pt, wn, wt, knn, knt, ktt, offset)
-    return _Impulse(
-        kin, nx, ny, tx, wn, wt, knn, knt, ktt, pn, pt, f, mu0, sliding, (im1, iJ1, im2, iJ2)
-    )
-
-
-def _given_ratio(
-    model: _Model,
-    mu0: Any,
-    stick_possible: Any,
-    all_possible: bool,
-    mu: Any,
-    wn: Any,
-    wt: Any,
-    knn: Any,
-    knt: Any,
-    offset: int,
-    dest: dict[str, Any],
-) -> tuple[Any, Any, Any]:
-    """Compression impulse ``(P_nc, P_tc)`` and ``sliding`` for a given impulse ratio.
-
-    The ratio is the given number, or the fraction ``of_critical`` of the critical
-    ratio ``μ*`` (where sticking would need tension, ``μ*`` is infinite in the
-    direction of the initial slip, as without a given ratio); it is bounded by
-    the friction coefficient (``sliding`` where that limits it). Then the
-    normal approach ends at ``P_nc = w_n/(K_nn + K_nt μ)`` (Brach's model, in
-    which ``μ = P_t/P_n`` holds through the whole impact).
-    """
-    if model.ratio is not None:
-        target = model.ratio
-    else:
-        f = model.of_critical
-        with np.errstate(invalid="ignore"):
-            target = f * mu0
-            if not all_possible:
-                # Sticking impossible: the critical ratio is infinite in the slip's direction.
-                target = np.where(stick_possible, target, np.where(f > 0, 1.0, 0.0) * mu0)
-        target = np.where(np.isnan(target), 0.0, target)  # 0 × an infinite ratio
-    mup = np.minimum(np.maximum(target, -mu), mu)
-    sliding = np.greater(np.abs(target), mu, out=dest.get("sliding"))
-    denom = knn + knt * mup
-    bad = np.asarray(~(denom > 0))
-    if np.any(bad):
-        raise NoSolutionError(
-            f"the impulse ratio {_first_value(bad, mup):.6g}{_index_text(bad, offset)} "
-            "would need a tensile normal impulse (the normal approach never ends: "
-            "K_nn + K_nt μ <= 0); give a smaller |impulse_ratio|",
-            mask=bad,
-            check="tension",
-            field="impulse_ratio",
-        )
-    pnc = wn / denom
-    return pnc, mup * pnc, sliding
-
-
-def _require_no_energy_created(
-    pn: Any, pt: Any, wn: Any, wt: Any, knn: Any, knt: Any, ktt: Any, offset: int
-) -> None:
-    """Refuse an impulse that creates kinetic energy: ``P·(w + w')/2 < 0``.
-
-    Kudlich–Slibar's impulse never does; Brach's (a given ratio, or a large
-    ``e`` with the tangential motion arrested in an eccentric impact) may.
-    """
-    wn2 = 2.0 * wn - (knn * pn + knt * pt)
-    wt2 = 2.0 * wt - (knt * pn + ktt * pt)
-    loss = 0.5 * (pn * wn2 + pt * wt2)
-    scale = np.abs(pn) * np.abs(wn) + np.abs(pt) * np.abs(wt)
-    bad = np.asarray(loss < -1e-9 * scale)
-    if np.any(bad):
-        raise NoSolutionError(
-            f"the impact would create kinetic energy ({_first_value(bad, loss):.6g} J)"
-            f"{_index_text(bad, offset)}: the restitution and the impulse ratio are "
-            "inconsistent; lower the restitution or the |impulse ratio|",
-            mask=bad,
-            check="energy",
-            field="energy_loss",
-        )
-
-
-def _impact_block(
-    b1: _Body,
-    b2: _Body,
-    cx: Any,
-    cy: Any,
-    theta: Any,
-    k: Any,
-    mu: Any,
-    offset: int,
-    dest: dict[str, Any] = _NO_DEST,
-    model: _Model | None = None,
-) -> dict[str, Any]:
-    i = _impulse(b1, b2, cx, cy, theta, k, mu, offset, dest, model)
-    return _outputs(
-        dest, b1, b2, i.kin, cx, cy, i.nx, i.ny, i.tx, i.pn, i.pt, i.f, i.mu0, i.sliding,
-        i.inverses, i.wn, i.wt,
-    )  # fmt: skip
-
-
-def _velocities_block(
-    b1: _Body,
-    b2: _Body,
-    cx: Any,
-    cy: Any,
-    theta: Any,
-    k: Any,
-    mu: Any,
-    offset: int,
-    dest: dict[str, Any] = _NO_DEST,
-    model: _Model | None = None,
-) -> dict[str, Any]:
-    i = _impulse(b1, b2, cx, cy, theta, k, mu, offset, dest, model)
-    kin = i.kin
-    d = dest.get
-    ox, oy = d("impulse", _NO_PAIR)
-    px = np.subtract(i.pn * i.nx, i.pt * i.ny, out=ox)
-    py = np.add(i.pn * i.ny, i.pt * i.nx, out=oy)
-    pmag = _norm(px, py)
-    im1, _, im2, _ = i.inverses
-    ox, oy = d("velocity1_after", _NO_PAIR)
-    out: dict[str, Any] = {
-        "velocity1_after": (
-            np.subtract(b1.vx, px * im1, out=ox),
-            np.subtract(b1.vy, py * im1, out=oy),
-        ),
-        "yaw_rate1_after": np.subtract(
-            b1.w, (kin.r1x * py - kin.r1y * px) / b1.J, out=d("yaw_rate1_after")
-        ),
-        "delta_v1_magnitude": np.multiply(pmag, im1, out=d("delta_v1_magnitude")),
-    }
-    if not b2.fixed:
-        ox, oy = d("velocity2_after", _NO_PAIR)
-        out["velocity2_after"] = (
-            np.add(b2.vx, px * im2, out=ox),
-            np.add(b2.vy, py * im2, out=oy),
-        )
-        out["yaw_rate2_after"] = np.add(
-            b2.w, (kin.r2x * py - kin.r2y * px) / b2.J, out=d("yaw_rate2_after")
-        )
-        out["delta_v2_magnitude"] = np.multiply(pmag, im2, out=d("delta_v2_magnitude"))
-    # Energy P·(w + w')/2 with w' = w − K P in the contact frame.
-    wn2 = 2.0 * i.wn - (i.knn * i.pn + i.knt * i.pt)
-    wt2 = 2.0 * i.wt - (i.knt * i.pn + i.ktt * i.pt)
-    out["impulse"] = (px, py)
-    out["energy_loss"] = np.multiply(0.5, i.pn * wn2 + i.pt * wt2, out=d("energy_loss"))
-    out["sliding"] = i.sliding
-    return out
 
 
 @dataclass(frozen=True)
@@ -801,23 +506,15 @@ def impact_velocities(
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
 
-    def kernel(offset: int, dest: dict[str, Any], **kw: Any) -> dict[str, Any]:
-        b1, b2 = _bodies_from(kw, fixed2)
-        return _velocities_block(
-            b1, b2, kw["cx"], kw["cy"], kw["theta"], kw["k"], kw["mu"], offset, dest, _Model(kw)
-        )
-
-    full = _run_blocks(kernel, arrays, shape, BLOCK_SIZE)
+    full = _planar_solve.solve(arrays, shape, fixed2, False, BLOCK_SIZE)
 
     def get(name: str) -> Any:
         if name not in full:
             return None
         val = full[name]
-        if isinstance(val, tuple):
-            return np.broadcast_to(np.stack(np.broadcast_arrays(*val), axis=-1), (*shape, 2))
         if name in ("velocity1_after", "velocity2_after", "impulse"):
-            return np.moveaxis(val, 0, -1)
-        return val if val.shape == shape else np.broadcast_to(val, shape)
+            return val if shape == () else np.moveaxis(val, 0, -1)
+        return val
 
     return PlanarImpactVelocities(
         **{f: get(f) for f in PlanarImpactVelocities.__dataclass_fields__}

@@ -1,0 +1,387 @@
+"""Runs the per-sample planar model (:mod:`crashrecon.core._planar_kernels`) over inputs.
+
+One sample (every input a number) calls the Python functions directly: no
+numba, no JIT, a few microseconds. Arrays are flattened to 1-D (broadcast
+inputs keep stride 0, nothing is copied) and run by the compiled loops of
+:mod:`crashrecon.core._planar_jit`, in ranges of samples on up to two threads
+(:mod:`crashrecon.core._threads`; the loops release the GIL). Every output
+is one row of a single ``(rows, N)`` buffer written once by the fused loop;
+the rows start at staggered offsets within a 4 KiB page, so that the dozens
+of output streams the loop writes at once do not alias in the caches.
+
+Per-sample errors are those of the earlier numpy code, which evaluated blocks
+of ``BLOCK_SIZE`` samples in order: the first block with a failed check
+raises its first check (in the order of :data:`~crashrecon.core._planar_kernels.CHECKS`),
+naming that block's first offending sample and counting its others, with the
+mask of that check's samples over all blocks.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from crashrecon.core import _planar_kernels as _k
+from crashrecon.core import _threads
+from crashrecon.core._inputs import flat
+from crashrecon.errors import CrashReconError, InputError, NoSolutionError
+
+#: Inputs of :func:`_planar_kernels.impulse` (keys of ``planar._prepare``'s arrays).
+IMPULSE_KEYS = (
+    "a_m", "a_J", "a_x", "a_y", "a_vx", "a_vy", "a_w",
+    "b_m", "b_J", "b_x", "b_y", "b_vx", "b_vy", "b_w",
+    "cx", "cy", "theta", "k", "mu", "rho", "ratio",
+)  # fmt: skip
+#: The bodies as :func:`_planar_kernels.outputs` takes them (with the headings).
+BODY_KEYS = (
+    "a_m", "a_J", "a_x", "a_y", "a_heading", "a_vx", "a_vy", "a_w",
+    "b_m", "b_J", "b_x", "b_y", "b_heading", "b_vx", "b_vy", "b_w",
+)  # fmt: skip
+
+#: Samples of one range a thread takes at least (and the unit of the error emulation).
+TASK_SIZE = 16384
+
+
+def _layout(fields: tuple[tuple[str, bool], ...]) -> list[tuple[str, int, bool]]:
+    out, row = [], 0
+    for name, vector in fields:
+        out.append((name, row, vector))
+        row += 2 if vector else 1
+    return out
+
+
+_FULL_LAYOUT = _layout(_k.FULL_FIELDS)
+_VELOCITY_LAYOUT = _layout(_k.VELOCITY_FIELDS)
+
+
+def _model(arrays: dict[str, Any]) -> tuple[int, bool]:
+    """``(mode, energy)`` of :func:`_planar_kernels.impulse` from ``_prepare``'s arrays."""
+    mode = 1 if "ratio" in arrays else 2 if "of_critical" in arrays else 0
+    return mode, bool(arrays.get("energy", False))
+
+
+def _inputs(arrays: dict[str, Any]) -> dict[str, Any]:
+    """The arrays with the model's numbers under the kernel's names (``rho``, ``ratio``)."""
+    a = dict(arrays)
+    a.setdefault("rho", 1.0)
+    if "of_critical" in a:
+        a["ratio"] = a.pop("of_critical")
+    a.setdefault("ratio", 0.0)
+    return a
+
+
+# --------------------------------------------------------------------------- buffers
+
+
+def rows_buffer(rows: int, n: int) -> np.ndarray:
+    """An uninitialised ``(rows, n)`` float array whose rows start spread over a page.
+
+    Rows of ``2^k`` samples would all start at the same offset in a 4 KiB
+    page; a loop writing them all at once then has its stores alias (4K
+    aliasing). The row stride is padded so that consecutive rows start
+    ``≈ 4096/rows`` bytes (a multiple of 64) apart within the page.
+    """
+    if n * 8 < 4096:
+        return np.empty((rows, n))
+    step = 64 * max(1, 4096 // (64 * rows))
+    pad = (step - (n * 8) % 4096) % 4096 // 8
+    return np.empty((rows, n + pad))[:, :n]
+
+
+# --------------------------------------------------------------------------- errors
+
+
+def _index_text(mask: np.ndarray, offset: int) -> str:
+    if mask.ndim == 0:
+        return ""
+    idx = [int(i) for i in np.argwhere(mask)[0]]
+    idx[0] += offset
+    more = int(mask.sum()) - 1
+    return (
+        f" (sample {tuple(idx) if len(idx) > 1 else idx[0]}{f', and {more} more' if more else ''})"
+    )
+
+
+def make_error(
+    code: int, value: float, mask: np.ndarray, offset: int, fixed2: bool
+) -> CrashReconError:
+    """The error of a failed check ``code`` (:data:`_planar_kernels.CHECKS`)."""
+    where = _index_text(mask, offset)
+    if code == 1:
+        what = "vehicle 1's c.g. and the impact point" if fixed2 else "two c.g.s"
+        return InputError(
+            "contact_plane_angle",
+            f"{math.degrees(value):.6g}°{where}",
+            reason=f"the contact plane runs through both the {what}, so it does not "
+            "separate the bodies; give the direction of the contact plane's tangent",
+            mask=mask,
+            check="contact_plane",
+        )
+    if code == 2:
+        return NoSolutionError(
+            "the bodies do not approach each other at the impact point: normal closing "
+            f"speed {value:.6g} m/s <= 0{where}. Check "
+            "the velocities, the impact point and the contact plane (its normal points "
+            "from vehicle 1 to vehicle 2).",
+            mask=mask,
+            check="approach",
+            field="normal_closing_speed",
+        )
+    if code == 3:
+        return NoSolutionError(
+            "a full (sticking) impact would need a tensile normal impulse "
+            f"({value:.6g} N·s){where}: "
+            "this impact must slide; give a finite inter-vehicle friction coefficient",
+            mask=mask,
+            check="tension",
+            field="normal_impulse",
+        )
+    if code == 4:
+        return NoSolutionError(
+            f"the impulse ratio {value:.6g}{where} "
+            "would need a tensile normal impulse (the normal approach never ends: "
+            "K_nn + K_nt μ <= 0); give a smaller |impulse_ratio|",
+            mask=mask,
+            check="tension",
+            field="impulse_ratio",
+        )
+    return NoSolutionError(
+        f"the impact would create kinetic energy ({value:.6g} J)"
+        f"{where}: the restitution and the impulse ratio are "
+        "inconsistent; lower the restitution or the |impulse ratio|",
+        mask=mask,
+        check="energy",
+        field="energy_loss",
+    )
+
+
+def _raise_failed(
+    status: np.ndarray,
+    shape: tuple[int, ...],
+    flats: dict[str, Any],
+    fixed2: bool,
+    mode: int,
+    energy: bool,
+    block: int,
+) -> None:
+    """Raise the error a serial loop over blocks of ``block`` samples meets first."""
+    st = status.reshape(shape)
+    n0 = shape[0]
+    first: tuple[int, int, np.ndarray] | None = None
+    union = np.zeros(shape, dtype=bool)
+    blocks_failed = 0
+    for a in range(0, n0, block):
+        region = st[a : a + block]
+        codes = region[region != 0]
+        if not codes.size:
+            continue
+        code = int(codes.min())
+        if first is None:
+            first = (code, a, region == code)
+        elif code != first[0]:
+            continue
+        union[a : a + block] |= region == code
+        blocks_failed += 1
+    assert first is not None  # called only where a sample failed
+    code, a, mask = first
+    idx = list(np.argwhere(mask)[0])
+    idx[0] += a
+    i = int(np.ravel_multi_index(tuple(idx), shape))
+    sample = [float(flats[key][i]) for key in IMPULSE_KEYS]
+    value = _k.impulse(*sample, fixed2, mode, energy)[1]
+    exc = make_error(code, value, mask, a, fixed2)
+    if n0 > block:
+        note = f"{int(union.sum())} samples in all" if blocks_failed > 1 else None
+        exc = exc.with_mask(union, note)
+    raise exc
+
+
+# --------------------------------------------------------------------------- runs
+
+
+def _ranges(n: int) -> list[tuple[int, int]]:
+    threads = _threads.get_threads()
+    if threads <= 1 or n < 2 * TASK_SIZE:
+        return [(0, n)]
+    # A few ranges per thread, so that a thread slowed by others does not hold up the call.
+    size = max(TASK_SIZE, -(-n // (4 * threads)))
+    return [(lo, min(lo + size, n)) for lo in range(0, n, size)]
+
+
+def _run(loop: Any, args: tuple[Any, ...], outs: tuple[Any, ...], n: int) -> int:
+    ranges = _ranges(n)
+    if len(ranges) == 1:
+        return int(loop(*args, 0, n, *outs))
+    results = _threads.block_map(lambda t: loop(*args, *ranges[t], *outs), len(ranges))
+    failed = 0
+    for entry in results:
+        ok, value = entry  # type: ignore[misc]
+        if not ok:
+            raise value
+        failed += int(value)
+    return failed
+
+
+def solve(
+    arrays: dict[str, Any], shape: tuple[int, ...], fixed2: bool, full: bool, block: int
+) -> dict[str, Any]:
+    """Outputs of :func:`planar.impact` (``full``) or :func:`planar.impact_velocities`.
+
+    Returns name → value: a number or an array of ``shape``; a vector as an
+    array ``(2, *shape)``. ``block`` is the block size of the error emulation.
+    """
+    a = _inputs(arrays)
+    mode, energy = _model(arrays)
+    layout = _FULL_LAYOUT if full else _VELOCITY_LAYOUT
+    if shape == ():
+        return _solve_one(a, fixed2, mode, energy, full, layout)
+    from crashrecon.core import _planar_jit as jit
+
+    n = math.prod(shape)
+    flats = {key: _readonly(flat(a[key], shape)) for key in (*IMPULSE_KEYS, *BODY_KEYS)}
+    status = np.empty(n, np.int8)
+    sliding = np.empty(n, bool)
+    if full:
+        rows = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
+        buf = rows_buffer(rows, n)
+        clock1 = np.empty(n, np.int64)
+        clock2 = np.empty(n if not fixed2 else 0, np.int64)
+        args = (
+            *(flats[key] for key in BODY_KEYS),
+            *(flats[key] for key in ("cx", "cy", "theta", "k", "mu", "rho", "ratio")),
+            fixed2, mode, energy,
+        )  # fmt: skip
+        failed = _run(jit.full_loop, args, (buf, sliding, clock1, clock2, status), n)
+    else:
+        rows = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
+        buf = rows_buffer(rows, n)
+        args = (*(flats[key] for key in IMPULSE_KEYS), fixed2, mode, energy)
+        failed = _run(jit.velocities_loop, args, (buf, sliding, status), n)
+    if failed:
+        _raise_failed(status, shape, flats, fixed2, mode, energy, block)
+    out: dict[str, Any] = {}
+    for name, row, vector in layout:
+        if row >= rows:
+            break
+        if vector:
+            out[name] = buf[row : row + 2].reshape(2, *shape)
+        else:
+            out[name] = buf[row].reshape(shape)
+    out["sliding"] = sliding.reshape(shape)
+    if full:
+        out["1.pdof_clock"] = clock1.reshape(shape)
+        if not fixed2:
+            out["2.pdof_clock"] = clock2.reshape(shape)
+    return out
+
+
+def _readonly(x: np.ndarray) -> np.ndarray:
+    """A read-only view (the loops have one compiled signature: read-only inputs)."""
+    if x.flags.writeable:
+        x = x.view()
+        x.flags.writeable = False
+    return x
+
+
+def _solve_one(
+    a: dict[str, Any],
+    fixed2: bool,
+    mode: int,
+    energy: bool,
+    full: bool,
+    layout: list[tuple[str, int, bool]],
+) -> dict[str, Any]:
+    """One sample, by the Python functions themselves."""
+    vals = [float(a[key]) for key in IMPULSE_KEYS]
+    s = _k.impulse(*vals, fixed2, mode, energy)
+    if s[0]:
+        raise make_error(int(s[0]), s[1], np.asarray(True), 0, fixed2)
+    body = vals[:14]
+    if full:
+        h1, h2 = float(a["a_heading"]), float(a["b_heading"])
+        b = [*body[:4], h1, *body[4:11], h2, *body[11:14]]
+        r = _k.outputs(
+            *b, vals[14], vals[15], fixed2, s[2], s[3], s[9], s[10], 1.0 + vals[17], s[11],
+            s[12], False, 0.0, 0.0,
+        )  # fmt: skip
+        size = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
+    else:
+        r = _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11])
+        size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
+    buf = np.array(r[:size])
+    out: dict[str, Any] = {}
+    for name, row, vector in layout:
+        if row >= size:
+            break
+        out[name] = buf[row : row + 2] if vector else buf[row]
+    out["sliding"] = np.bool_(s[12] != 0.0)
+    if full:
+        out["1.pdof_clock"] = np.int64(r[-2])
+        if not fixed2:
+            out["2.pdof_clock"] = np.int64(r[-1])
+    return out
+
+
+def outputs(
+    bodies: list[Any],
+    cx: Any,
+    cy: Any,
+    fixed2: bool,
+    nx: Any,
+    ny: Any,
+    pn: Any,
+    pt: Any,
+    f: Any,
+    mu0: Any,
+    sliding: Any,
+    moments: tuple[Any, Any] | None,
+) -> dict[str, Any]:
+    """:func:`_planar_kernels.outputs` over broadcast inputs (the paper's procedure).
+
+    ``bodies`` are the 16 body components in the order of :data:`BODY_KEYS`.
+    Returns name → array (a vector as a pair ``(x, y)``), as the paper's
+    procedure stores them.
+    """
+    m1, m2 = (0.0, 0.0) if moments is None else moments
+    values = [*bodies, cx, cy, nx, ny, pn, pt, f, mu0, sliding, m1, m2]
+    try:
+        shape = np.broadcast_shapes(*(np.shape(v) for v in values))
+    except ValueError as exc:  # the paper's code broadcasts its own arrays: a bug
+        raise RuntimeError(f"planar outputs: inputs do not broadcast: {exc}") from exc
+    has = moments is not None
+    rows = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
+    if shape == ():
+        r = _k.outputs(
+            *(float(v) for v in bodies), float(cx), float(cy), fixed2, float(nx), float(ny),
+            float(pn), float(pt), float(f), float(mu0), float(sliding), has, float(m1),
+            float(m2),
+        )  # fmt: skip
+        buf = np.array(r[:rows])
+        clocks = (np.int64(r[-2]), np.int64(r[-1]))
+        slid = np.bool_(r[_k.FULL_SIZE] != 0.0)
+    else:
+        from crashrecon.core import _planar_jit as jit
+
+        n = math.prod(shape)
+        fl = [_readonly(flat(v, shape)) for v in values]
+        buf = rows_buffer(rows, n)
+        c1, c2 = np.empty(n, np.int64), np.empty(n, np.int64)
+        sl = np.empty(n, bool)
+        jit.outputs_loop(*fl[:18], fixed2, *fl[18:25], has, *fl[25:], buf, sl, c1, c2)
+        clocks = (c1.reshape(shape), c2.reshape(shape))
+        slid = sl.reshape(shape)
+    out: dict[str, Any] = {}
+    for name, row, vector in _FULL_LAYOUT:
+        if row >= rows:
+            break
+        if vector:
+            out[name] = (buf[row].reshape(shape), buf[row + 1].reshape(shape))
+        else:
+            out[name] = buf[row].reshape(shape)
+    out["sliding"] = slid
+    out["1.pdof_clock"] = clocks[0]
+    if not fixed2:
+        out["2.pdof_clock"] = clocks[1]
+    return out
