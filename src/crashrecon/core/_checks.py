@@ -15,6 +15,8 @@ to find every element finite after all).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -42,6 +44,8 @@ def _describe(bad: NDArray[np.float64]) -> str:
 
 def as_float_array(value: ArrayLike, field: str) -> NDArray[np.float64]:
     """Convert to a float array, naming ``field`` if that fails."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -49,10 +53,25 @@ def as_float_array(value: ArrayLike, field: str) -> NDArray[np.float64]:
     return arr
 
 
+#: Inputs of at most this many elements are checked as Python floats: a reduction
+#: costs a microsecond or more of call overhead, a comparison of floats some 30 ns.
+_SMALL = 8
+
+
+def _values(arr: NDArray[np.float64]) -> list[float]:
+    """The elements as Python floats."""
+    if arr.ndim == 0:
+        return [arr.item()]
+    return arr.ravel().tolist()  # type: ignore[no-any-return]
+
+
 def check_finite(value: ArrayLike, field: str) -> NDArray[np.float64]:
     """Require every element to be finite (no NaN, no infinity)."""
     arr = as_float_array(value, field)
-    if arr.size > 1:
+    if arr.size <= _SMALL:
+        if all(map(math.isfinite, _values(arr))):
+            return arr
+    elif arr.size > 1:
         with np.errstate(over="ignore", invalid="ignore"):
             if np.isfinite(np.add.reduce(arr, axis=None)):
                 return arr
@@ -65,7 +84,10 @@ def check_finite(value: ArrayLike, field: str) -> NDArray[np.float64]:
 def check_positive(value: ArrayLike, field: str, unit: str = "") -> NDArray[np.float64]:
     """Require every element to be finite and > 0."""
     arr = as_float_array(value, field)
-    if arr.size > 1 and arr.min() > 0 and arr.max() < np.inf:
+    if arr.size <= _SMALL:
+        if all(0.0 < x < math.inf for x in _values(arr)):
+            return arr
+    elif arr.min() > 0 and arr.max() < np.inf:
         return arr
     bad = ~(np.isfinite(arr) & (arr > 0))
     if np.any(bad):
@@ -78,7 +100,10 @@ def check_positive(value: ArrayLike, field: str, unit: str = "") -> NDArray[np.f
 def check_positive_or_inf(value: ArrayLike, field: str, unit: str = "") -> NDArray[np.float64]:
     """Require every element to be > 0; +inf is allowed (a rigid obstacle)."""
     arr = as_float_array(value, field)
-    if arr.size > 1 and arr.min() > 0:  # min is NaN, not > 0, if any element is NaN
+    if arr.size <= _SMALL:
+        if all(x > 0.0 for x in _values(arr)):  # NaN is not > 0
+            return arr
+    elif arr.min() > 0:  # min is NaN, not > 0, if any element is NaN
         return arr
     bad = ~(arr > 0)  # NaN compares False, so it is caught here too
     if np.any(bad):
@@ -91,7 +116,10 @@ def check_positive_or_inf(value: ArrayLike, field: str, unit: str = "") -> NDArr
 def check_nonnegative(value: ArrayLike, field: str, unit: str = "") -> NDArray[np.float64]:
     """Require every element to be finite and >= 0."""
     arr = as_float_array(value, field)
-    if arr.size > 1 and arr.min() >= 0 and arr.max() < np.inf:
+    if arr.size <= _SMALL:
+        if all(0.0 <= x < math.inf for x in _values(arr)):
+            return arr
+    elif arr.min() >= 0 and arr.max() < np.inf:
         return arr
     bad = ~(np.isfinite(arr) & (arr >= 0))
     if np.any(bad):
@@ -112,7 +140,14 @@ def check_in_range(
 ) -> NDArray[np.float64]:
     """Require ``low <= value <= high`` (or open bounds) for every element."""
     arr = as_float_array(value, field)
-    if arr.size > 1 and not (low_open or high_open) and arr.min() >= low and arr.max() <= high:
+    if arr.size <= _SMALL:
+        values = _values(arr)
+        if all(
+            (x > low if low_open else x >= low) and (x < high if high_open else x <= high)
+            for x in values
+        ):
+            return arr
+    elif not (low_open or high_open) and arr.min() >= low and arr.max() <= high:
         return arr
     ok_low = arr > low if low_open else arr >= low
     ok_high = arr < high if high_open else arr <= high

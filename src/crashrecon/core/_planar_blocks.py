@@ -27,6 +27,7 @@ from crashrecon.core.planar_body import (
 from crashrecon.core.planar_results import (
     PlanarImpact,
     VehicleImpact,
+    fast_new,
 )
 
 Array = NDArray[np.float64]
@@ -89,6 +90,34 @@ def _outputs(
 _BODY_FIELDS = ("m", "J", "x", "y", "heading", "vx", "vy", "w")
 
 
+_GIVEN = ("velocity_before", "yaw_rate_before", "impulse_point")
+#: (field, key in the outputs, is a vector) of what :func:`_build` reads, per result.
+_PLAN = {
+    p: tuple(
+        (f, p + f, f in _VEHICLE_VECTORS)
+        for f in VehicleImpact.__dataclass_fields__
+        if f not in _GIVEN and not (p == "2." and f == "impulse")
+    )
+    for p in ("1.", "2.")
+}
+_SYSTEM_PLAN = tuple(
+    (f, f, f in _SYSTEM_VECTORS)
+    for f in PlanarImpact.__dataclass_fields__
+    if f not in ("vehicle1", "vehicle2", "impact_point", "impulse", "restitution", "friction")
+)
+
+
+def _shown(value: Array, target: tuple[int, ...]) -> Array:
+    """An input restated as an output: read-only, broadcast to ``target``."""
+    if target == () and type(value) is np.ndarray and value.ndim == 0:
+        return value[()]  # a numpy number: read-only by nature
+    if np.shape(value) == target:
+        view = np.asarray(value).view()
+        view.flags.writeable = False
+        return view
+    return np.broadcast_to(value, target)
+
+
 def _build(
     full: dict[str, Any],
     fixed2: bool,
@@ -100,56 +129,57 @@ def _build(
     impact_point: Array,
 ) -> PlanarImpact:
     one = shape == ()
+    last = (*range(1, len(shape) + 1), 0)
+    if one:  # one impact: the outputs are final as they are
 
-    def vec(name: str) -> Array:
-        val = full[name]
-        if isinstance(val, tuple):
-            return np.broadcast_to(np.stack(np.broadcast_arrays(*val), axis=-1), (*shape, 2))
-        return val if one else np.moveaxis(val, 0, -1)
-
-    def scalar(name: str) -> Array:
-        val = full[name]
-        return val if val.shape == shape else np.broadcast_to(val, shape)
-
-    def shown(value: Array, target: tuple[int, ...]) -> Array:
-        """An input restated as an output: read-only, broadcast to ``target``."""
-        if np.shape(value) == target:
-            view = np.asarray(value).view()
-            view.flags.writeable = False
-            return view
-        return np.broadcast_to(value, target)
+        def get(key: str, vector: bool) -> Array:
+            val = full[key]
+            return _pair(val, shape) if type(val) is tuple else val
+    else:
+        get = _getter(full, shape, last)
 
     # One read-only array wherever an output restates an input or another output.
-    point = shown(impact_point, (*shape, 2))
-    impulse = vec("impulse")
+    point = _shown(impact_point, (*shape, 2))
+    impulse = get("impulse", True)
     if not one:
         impulse.flags.writeable = False
 
     def vehicle(p: str, body: PlanarBody) -> VehicleImpact:
-        kw: dict[str, Any] = {
-            "velocity_before": shown(body.velocity, (*shape, 2)),
-            "yaw_rate_before": shown(body.yaw_rate, shape),
-            "impulse_point": point,
-        }
+        kw = {f: get(key, vector) for f, key, vector in _PLAN[p]}
+        kw["velocity_before"] = _shown(body.velocity, (*shape, 2))
+        kw["yaw_rate_before"] = _shown(body.yaw_rate, shape)
+        kw["impulse_point"] = point
         if p == "2.":
             kw["impulse"] = impulse
-        for f in VehicleImpact.__dataclass_fields__:
-            if f not in kw:
-                kw[f] = vec(p + f) if f in _VEHICLE_VECTORS else scalar(p + f)
-        return VehicleImpact(**kw)
+        return fast_new(VehicleImpact, kw)
 
-    kw: dict[str, Any] = {
-        "vehicle1": vehicle("1.", body1),
-        "vehicle2": None if fixed2 else vehicle("2.", body2),
-        "impact_point": point,
-        "impulse": impulse,
-        "restitution": shown(k, shape),
-        "friction": shown(mu, shape),
-    }
-    for f in PlanarImpact.__dataclass_fields__:
-        if f not in kw:
-            kw[f] = vec(f) if f in _SYSTEM_VECTORS else scalar(f)
-    return PlanarImpact(**kw)
+    kw = {f: get(key, vector) for f, key, vector in _SYSTEM_PLAN}
+    kw["vehicle1"] = vehicle("1.", body1)
+    kw["vehicle2"] = None if fixed2 else vehicle("2.", body2)
+    kw["impact_point"] = point
+    kw["impulse"] = impulse
+    kw["restitution"] = _shown(k, shape)
+    kw["friction"] = _shown(mu, shape)
+    return fast_new(PlanarImpact, kw)
+
+
+def _pair(val: tuple[Any, Any], shape: tuple[int, ...]) -> Array:
+    """A vector given as ``(x, y)`` as one read-only ``(*shape, 2)`` array."""
+    return np.broadcast_to(np.stack(np.broadcast_arrays(*val), axis=-1), (*shape, 2))
+
+
+def _getter(full: dict[str, Any], shape: tuple[int, ...], last: tuple[int, ...]) -> Any:
+    """Output ``key`` of arrays: a vector ``(2, *shape)`` as a ``(*shape, 2)`` view."""
+
+    def get(key: str, vector: bool) -> Array:
+        val = full[key]
+        if vector:
+            if isinstance(val, tuple):
+                return _pair(val, shape)
+            return val.transpose(last)
+        return val if val.shape == shape else np.broadcast_to(val, shape)
+
+    return get
 
 
 def _store(
@@ -212,4 +242,7 @@ _THREAD_GROUP = 2
 
 
 def _block_shape(*arrays: Any) -> tuple[int, ...]:
-    return np.broadcast_shapes(*(np.shape(a) for a in arrays))
+    shapes = {a.shape if type(a) is np.ndarray else np.shape(a) for a in arrays}
+    if len(shapes) == 1:  # one impact: every input a number (no broadcasting to do)
+        return shapes.pop()
+    return np.broadcast_shapes(*shapes)

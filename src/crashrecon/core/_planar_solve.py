@@ -311,11 +311,12 @@ def _solve_one(
         r = _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11])
         size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
     buf = np.array(r[:size])
+    items = list(buf)  # numpy numbers, made in one C loop
     out: dict[str, Any] = {}
     for name, row, vector in layout:
         if row >= size:
             break
-        out[name] = buf[row : row + 2] if vector else buf[row]
+        out[name] = buf[row : row + 2] if vector else items[row]
     out["sliding"] = np.bool_(s[12] != 0.0)
     if full:
         out["1.pdof_clock"] = np.int64(r[-2])

@@ -244,7 +244,10 @@ BLOCK_SIZE = 16384
 
 def _check_friction(friction: ArrayLike) -> Array:
     mu = as_float_array(friction, "friction")
-    if mu.size and mu.min() >= 0:  # NaN makes the minimum NaN
+    if mu.ndim == 0:
+        if mu >= 0:  # NaN compares False
+            return mu
+    elif mu.size and mu.min() >= 0:  # NaN makes the minimum NaN
         return mu
     bad = np.asarray(~(mu >= 0))
     if np.any(bad):

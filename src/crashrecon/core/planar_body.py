@@ -87,12 +87,15 @@ class PlanarBody:
     def __post_init__(self) -> None:
         m = check_positive_or_inf(self.mass, "mass", "kg")
         j = check_positive_or_inf(self.yaw_inertia, "yaw_inertia", "kg·m²")
-        try:
-            np.broadcast_shapes(m.shape, j.shape)
-            # Both are > 0 here: finite everywhere is max < inf.
-            finite = bool(m.size and j.size and m.max() < np.inf and j.max() < np.inf)
-        except ValueError:  # raised below, as always
-            finite = False
+        if m.ndim == 0 and j.ndim == 0:  # one body: no reductions
+            finite = bool(m < np.inf and j < np.inf)
+        else:
+            try:
+                np.broadcast_shapes(m.shape, j.shape)
+                # Both are > 0 here: finite everywhere is max < inf.
+                finite = bool(m.size and j.size and m.max() < np.inf and j.max() < np.inf)
+            except ValueError:  # raised below, as always
+                finite = False
         if finite:
             fixed_all = False
         else:
