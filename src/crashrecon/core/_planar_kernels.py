@@ -21,15 +21,18 @@ numba (``cache=True``) together with the loops below that run them per
 sample over 1-D arrays: one copy of the physics, two ways to run it. This
 module must not import numba or numpy.
 
-Results are tuples of floats in the order of :data:`VELOCITY_FIELDS` and
-:data:`FULL_FIELDS` (a vector as two consecutive entries ``x, y``); the last
-entries of :func:`outputs` are ``sliding`` and the two PDOF clock hours
+:func:`velocities` and :func:`outputs` write their results into a sequence
+``o`` (a list for one sample, a column of a cache-resident scratch array in
+the compiled loops) in the order of :data:`VELOCITY_FIELDS` and
+:data:`FULL_FIELDS` (a vector as two consecutive entries ``x, y``); after the
+floats of :func:`outputs` come ``sliding`` and the two PDOF clock hours
 (whole numbers as floats), stored as bool and int64 arrays by the loops.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 #: Status codes of :func:`impulse`, in the order the checks are made (0 = solved).
 CHECKS = ("", "contact_plane", "approach", "tension", "ratio_tension", "energy")
@@ -37,8 +40,6 @@ CHECKS = ("", "contact_plane", "approach", "tension", "ratio_tension", "energy")
 _TWO_PI = 2.0 * math.pi
 _DEG = 180.0 / math.pi
 _INF = math.inf
-#: What :func:`_vehicle` returns for an obstacle (nothing).
-_NO_VEHICLE = (math.nan,) * 25
 
 #: (name, is_vector) of :func:`velocities`' results; vehicle 2's last (absent for an obstacle).
 VELOCITY_FIELDS = (
@@ -51,7 +52,7 @@ VELOCITY_FIELDS = (
     ("yaw_rate2_after", False),
     ("delta_v2_magnitude", False),
 )
-#: Floats :func:`velocities` returns, and how many of them against an obstacle.
+#: Floats :func:`velocities` writes, and how many of them against an obstacle.
 VELOCITY_SIZE = 11
 VELOCITY_SIZE_FIXED = 7
 
@@ -115,6 +116,9 @@ def _size(fields: tuple[tuple[str, bool], ...]) -> int:
 #: Floats of :func:`outputs` before the three whole-number entries, all and without vehicle 2.
 FULL_SIZE = _size(FULL_FIELDS)
 FULL_SIZE_FIXED = FULL_SIZE - _size(_VEHICLE)
+#: Where vehicle 1's and vehicle 2's outputs start among them.
+_V1 = _size(_SYSTEM) + 2
+_V2 = FULL_SIZE_FIXED
 
 
 def _div(a: float, b: float) -> float:
@@ -129,20 +133,23 @@ def _div(a: float, b: float) -> float:
 def impulse(
     m1: float, J1: float, x1: float, y1: float, vx1: float, vy1: float, w1: float,
     m2: float, J2: float, x2: float, y2: float, vx2: float, vy2: float, w2: float,
-    cx: float, cy: float, theta: float, k: float, mu: float, rho: float, ratio: float,
-    fixed2: bool, mode: int, energy: bool,
+    cx: float, cy: float, sin_t: float, cos_t: float, k: float, mu: float, rho: float,
+    ratio: float, fixed2: bool, mode: int, energy: bool,
 ) -> tuple[float, ...]:  # fmt: skip
     """Impulse on vehicle 2 in the contact frame, and the checks of one sample (SI).
 
     ``mode`` 0: the restitution model's critical impulse limited by friction;
     1: the impulse ratio ``ratio`` itself; 2: the fraction ``ratio`` of the
     critical ratio. ``rho = (1 + e_t)/(1 + k)`` (Brach; 1 for Kudlich–Slibar);
-    ``energy``: refuse an impulse that creates kinetic energy.
+    ``energy``: refuse an impulse that creates kinetic energy. ``sin_t``,
+    ``cos_t`` are the sine and cosine of the contact-plane angle θ (computed by
+    the caller, once for a run of samples with the same θ).
 
     Returns ``(status, value, nx, ny, wn, wt, knn, knt, ktt, pn, pt, mu0,
     sliding)``; ``status`` indexes :data:`CHECKS` (0 = solved) and ``value``
-    is the offending number of a failed check (the contact-plane angle, rad;
-    the closing speed; the normal impulse; the impulse ratio; the energy).
+    is the offending number of a failed check (the closing speed; the normal
+    impulse; the impulse ratio; the energy; 0 for the contact plane, whose
+    angle the caller has).
     """
     nan = math.nan
     # Material-point velocity at C: v + ω ẑ×r with ẑ×r = (−r_y, r_x).
@@ -165,11 +172,11 @@ def impulse(
     wx = (vx1 - w1 * r1y) - vc2x
     wy = (vy1 + w1 * r1x) - vc2y
     # Unit normal of the plane whose tangent points at θ, oriented from 1 to 2.
-    nx0 = -math.sin(theta)
-    ny0 = math.cos(theta)
+    nx0 = -sin_t
+    ny0 = cos_t
     side = nx0 * dx + ny0 * dy
     if abs(side) <= 1e-9 * math.sqrt(dx * dx + dy * dy):
-        return (1.0, theta, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0.0)
+        return (1.0, 0.0, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0.0)
     sgn = 1.0 if side > 0 else -1.0
     nx = sgn * nx0
     ny = sgn * ny0
@@ -253,32 +260,29 @@ def velocities(
     m2: float, J2: float, x2: float, y2: float, vx2: float, vy2: float, w2: float,
     cx: float, cy: float, fixed2: bool,
     nx: float, ny: float, wn: float, wt: float, knn: float, knt: float, ktt: float,
-    pn: float, pt: float,
-) -> tuple[float, ...]:  # fmt: skip
-    """The outputs IMPC computes, in the order of :data:`VELOCITY_FIELDS` (SI)."""
+    pn: float, pt: float, o: Any,
+) -> None:  # fmt: skip
+    """Write the outputs IMPC computes into ``o`` in the order of :data:`VELOCITY_FIELDS` (SI)."""
     px = pn * nx - pt * ny
     py = pn * ny + pt * nx
     pmag = math.sqrt(px * px + py * py)
     im1 = 1.0 / m1
-    r1x = cx - x1
-    r1y = cy - y1
     # Energy P·(w + w')/2 with w' = w − K P in the contact frame.
     wn2 = 2.0 * wn - (knn * pn + knt * pt)
     wt2 = 2.0 * wt - (knt * pn + ktt * pt)
-    loss = 0.5 * (pn * wn2 + pt * wt2)
-    v1x = vx1 - px * im1
-    v1y = vy1 - py * im1
-    w1a = w1 - (r1x * py - r1y * px) / J1
-    dv1 = pmag * im1
-    if fixed2:
-        return (px, py, loss, v1x, v1y, w1a, dv1, 0.0, 0.0, 0.0, 0.0)
-    im2 = 1.0 / m2
-    r2x = cx - x2
-    r2y = cy - y2
-    return (
-        px, py, loss, v1x, v1y, w1a, dv1,
-        vx2 + px * im2, vy2 + py * im2, w2 + (r2x * py - r2y * px) / J2, pmag * im2,
-    )  # fmt: skip
+    o[0] = px
+    o[1] = py
+    o[2] = 0.5 * (pn * wn2 + pt * wt2)
+    o[3] = vx1 - px * im1
+    o[4] = vy1 - py * im1
+    o[5] = w1 - ((cx - x1) * py - (cy - y1) * px) / J1
+    o[6] = pmag * im1
+    if not fixed2:
+        im2 = 1.0 / m2
+        o[7] = vx2 + px * im2
+        o[8] = vy2 + py * im2
+        o[9] = w2 + ((cx - x2) * py - (cy - y2) * px) / J2
+        o[10] = pmag * im2
 
 
 def _pdof(fx: float, fy: float) -> float:
@@ -295,15 +299,16 @@ def _clock(deg: float) -> float:
 
 
 def _vehicle(
-    m: float, J: float, heading: float, vx: float, vy: float, w: float,
+    m: float, J: float, ch: float, sh: float, vx: float, vy: float, w: float,
     qx: float, qy: float, rx: float, ry: float, finv: float, pinv: float,
-    has_moment: bool, moment: float,
-) -> tuple[float, ...]:  # fmt: skip
-    """One vehicle's outputs; ``q`` is the impulse it receives, ``r`` = C − its c.g.
+    has_moment: bool, moment: float, o: Any, at: int,
+) -> tuple[float, float, float, float, float, float, float, float, float]:  # fmt: skip
+    """Write one vehicle's :data:`_VEHICLE` outputs into ``o[at:]``.
 
-    ``moment`` overrides its yaw impulse where ``has_moment`` (the paper's
-    lever-arm model). Returns the :data:`_VEHICLE` outputs, then ``m Δv_x,
-    m Δv_y, J Δω, ω'`` for the system sums and the PDOF clock hour.
+    ``ch``, ``sh`` are the cosine and sine of its heading; ``q`` is the impulse it receives, ``r`` = C − its c.g.; ``moment``
+    overrides its yaw impulse where ``has_moment`` (the paper's lever-arm
+    model). Returns ``(v'_x, v'_y, ω', KE, KE', m Δv_x, m Δv_y, J Δω)`` for the
+    system sums and the PDOF clock hour.
     """
     true_mz = rx * qy - ry * qx
     mz = moment if has_moment else true_mz
@@ -319,36 +324,50 @@ def _vehicle(
     jdw = J * (wa - w)
     # Vehicle frame (x forward, y left); PDOF is where the impulse comes from,
     # clockwise from the front: atan2(f_y, −f_x).
-    ch = math.cos(heading)
-    sh = math.sin(heading)
     pdof = _pdof(ch * qx + sh * qy, ch * qy - sh * qx)
     pdof_deg = pdof * _DEG
     ke_b = 0.5 * (m * (vx * vx + vy * vy) + J * (w * w))
     ke_a = 0.5 * (m * (vax * vax + vay * vay) + J * (wa * wa))
-    return (
-        vax, vay, vx + dvx * finv, vy + dvy * finv,
-        math.sqrt(vx * vx + vy * vy), math.sqrt(vax * vax + vay * vay),
-        wa, w + dw * finv,
-        dvx, dvy, math.sqrt(dvx * dvx + dvy * dvy), dw,
-        true_mz * pinv, pdof, pdof_deg, ke_b, ke_a,
-        mdvx - qx, mdvy - qy, jdw - true_mz,
-        mdvx, mdvy, jdw, wa, _clock(pdof_deg),
-    )  # fmt: skip
+    o[at] = vax
+    o[at + 1] = vay
+    o[at + 2] = vx + dvx * finv
+    o[at + 3] = vy + dvy * finv
+    o[at + 4] = math.sqrt(vx * vx + vy * vy)
+    o[at + 5] = math.sqrt(vax * vax + vay * vay)
+    o[at + 6] = wa
+    o[at + 7] = w + dw * finv
+    o[at + 8] = dvx
+    o[at + 9] = dvy
+    o[at + 10] = math.sqrt(dvx * dvx + dvy * dvy)
+    o[at + 11] = dw
+    o[at + 12] = true_mz * pinv
+    o[at + 13] = pdof
+    o[at + 14] = pdof_deg
+    o[at + 15] = ke_b
+    o[at + 16] = ke_a
+    o[at + 17] = mdvx - qx
+    o[at + 18] = mdvy - qy
+    o[at + 19] = jdw - true_mz
+    return vax, vay, wa, ke_b, ke_a, mdvx, mdvy, jdw, _clock(pdof_deg)
 
 
 def outputs(
-    m1: float, J1: float, x1: float, y1: float, h1: float, vx1: float, vy1: float, w1: float,
-    m2: float, J2: float, x2: float, y2: float, h2: float, vx2: float, vy2: float, w2: float,
+    m1: float, J1: float, x1: float, y1: float, c1: float, s1: float,
+    vx1: float, vy1: float, w1: float,
+    m2: float, J2: float, x2: float, y2: float, c2: float, s2: float,
+    vx2: float, vy2: float, w2: float,
     cx: float, cy: float, fixed2: bool,
     nx: float, ny: float, pn: float, pt: float, f: float, mu0: float, sliding: float,
-    has_moments: bool, moment1: float, moment2: float,
-) -> tuple[float, ...]:  # fmt: skip
-    """Every output of one sample from the total impulse ``(P_n, P_t)`` on vehicle 2 (SI).
+    has_moments: bool, moment1: float, moment2: float, o: Any,
+) -> None:  # fmt: skip
+    """Write every output of one sample from the total impulse ``(P_n, P_t)`` on vehicle 2 (SI).
 
-    ``f`` is ``1 + k``; ``mu0`` the critical impulse ratio; ``moment1``,
+    ``c1``, ``s1``, ``c2``, ``s2``: cosine and sine of the headings. ``f`` is
+    ``1 + k``; ``mu0`` the critical impulse ratio; ``moment1``,
     ``moment2`` (where ``has_moments``) the yaw impulses on the vehicles of the
-    paper's lever-arm model instead of ``r × P``. Returns the
-    :data:`FULL_FIELDS` floats, then ``sliding`` and the two clock hours.
+    paper's lever-arm model instead of ``r × P``. ``o`` gets the
+    :data:`FULL_FIELDS` floats (vehicle 2's only if it is not fixed), then
+    ``sliding`` and the two clock hours (vehicle 2's only if it is not fixed).
     """
     tx = -ny
     ty = nx
@@ -361,12 +380,14 @@ def outputs(
     finv = 1.0 / f
     q1x = -px
     q1y = -py
-    a = _vehicle(m1, J1, h1, vx1, vy1, w1, q1x, q1y, r1x, r1y, finv, pinv, has_moments, -moment1)
+    va1x, va1y, wa1, ke1b, ke1a, mdv1x, mdv1y, jdw1, clock1 = _vehicle(
+        m1, J1, c1, s1, vx1, vy1, w1, q1x, q1y, r1x, r1y, finv, pinv, has_moments, -moment1, o,
+        _V1,
+    )  # fmt: skip
     # Relative velocity before and after the impact at C, from the bodies' velocities.
-    wa1 = a[6]
-    wax = a[0] - wa1 * r1y
-    way = a[1] + wa1 * r1x
-    ang = a[22] + (x1 * a[21] - y1 * a[20])
+    wax = va1x - wa1 * r1y
+    way = va1y + wa1 * r1x
+    ang = jdw1 + (x1 * mdv1y - y1 * mdv1x)
     wx1 = vx1 - w1 * r1y
     wy1 = vy1 + w1 * r1x
     if fixed2:
@@ -374,26 +395,28 @@ def outputs(
         wy = wy1 - vy2
         wax = wax - vx2
         way = way - vy2
-        e_before = a[15]
-        e_after = a[16]
-        lin_x = a[20] + px
-        lin_y = a[21] + py
+        e_before = ke1b
+        e_after = ke1a
+        lin_x = mdv1x + px
+        lin_y = mdv1y + py
         ang = ang + (cx * py - cy * px)
-        b = _NO_VEHICLE
     else:
         r2x = cx - x2
         r2y = cy - y2
-        b = _vehicle(m2, J2, h2, vx2, vy2, w2, px, py, r2x, r2y, finv, pinv, has_moments, moment2)
+        va2x, va2y, wa2, ke2b, ke2a, mdv2x, mdv2y, jdw2, clock2 = _vehicle(
+            m2, J2, c2, s2, vx2, vy2, w2, px, py, r2x, r2y, finv, pinv, has_moments, moment2, o,
+            _V2,
+        )  # fmt: skip
+        o[FULL_SIZE + 2] = clock2
         wx = wx1 - (vx2 - w2 * r2y)
         wy = wy1 - (vy2 + w2 * r2x)
-        wa2 = b[6]
-        wax = wax - (b[0] - wa2 * r2y)
-        way = way - (b[1] + wa2 * r2x)
-        e_before = a[15] + b[15]
-        e_after = a[16] + b[16]
-        lin_x = a[20] + b[20]
-        lin_y = a[21] + b[21]
-        ang = (ang + b[22]) + (x2 * b[21] - y2 * b[20])
+        wax = wax - (va2x - wa2 * r2y)
+        way = way - (va2y + wa2 * r2x)
+        e_before = ke1b + ke2b
+        e_after = ke1a + ke2a
+        lin_x = mdv1x + mdv2x
+        lin_y = mdv1y + mdv2y
+        ang = (ang + jdw2) + (x2 * mdv2y - y2 * mdv2x)
     wn = wx * nx + wy * ny
     wt = wx * tx + wy * ty
     e_n = 0.5 * pn * (wn + (wax * nx + way * ny))
@@ -402,21 +425,41 @@ def outputs(
     wcx = wx + (wax - wx) * finv
     wcy = wy + (way - wy) * finv
     loss_c = 0.5 * finv * (px * (wx + wcx) + py * (wy + wcy))
+    o[0] = nx
+    o[1] = ny
+    o[2] = tx
+    o[3] = ty
+    o[4] = px
+    o[5] = py
+    o[6] = pmag
+    o[7] = pn
+    o[8] = pt
+    o[9] = px * finv
+    o[10] = py * finv
+    o[11] = _div(pt, pn)
+    o[12] = mu0
+    o[13] = wn
+    o[14] = wx
+    o[15] = wy
+    o[16] = wcx
+    o[17] = wcy
+    o[18] = wax
+    o[19] = way
+    o[20] = e_before
+    o[21] = e_before - loss_c
+    o[22] = e_after
     # Lever-arm moments ≠ r × P: the impulse work at C is not the energy change.
-    loss = e_before - e_after if has_moments and not fixed2 else e_n + e_t
-    ratio = _div(pt, pn)
-    return (
-        nx, ny, tx, ty, px, py, pmag, pn, pt, px * finv, py * finv, ratio, mu0, wn,
-        wx, wy, wcx, wcy, wax, way,
-        e_before, e_before - loss_c, e_after, loss, e_n, e_t, loss_c,
-        lin_x, lin_y, ang,
-        q1x, q1y,
-        a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12],
-        a[13], a[14], a[15], a[16], a[17], a[18], a[19],
-        b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11], b[12],
-        b[13], b[14], b[15], b[16], b[17], b[18], b[19],
-        sliding, a[24], b[24],
-    )  # fmt: skip
+    o[23] = e_before - e_after if has_moments and not fixed2 else e_n + e_t
+    o[24] = e_n
+    o[25] = e_t
+    o[26] = loss_c
+    o[27] = lin_x
+    o[28] = lin_y
+    o[29] = ang
+    o[30] = q1x
+    o[31] = q1y
+    o[FULL_SIZE] = sliding
+    o[FULL_SIZE + 1] = clock1
 
 
 # --------------------------------------------------------------------------- loops
@@ -428,81 +471,132 @@ def outputs(
 
 def velocities_loop(
     m1, J1, x1, y1, vx1, vy1, w1, m2, J2, x2, y2, vx2, vy2, w2,
-    cx, cy, theta, k, mu, rho, ratio, fixed2, mode, energy, lo, hi, out, sliding, status,
+    cx, cy, theta, k, mu, rho, ratio, fixed2, mode, energy, lo, hi,
+    scratch, rows, sliding, status,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
+    """:func:`impulse` and :func:`velocities` for samples ``lo:hi``.
+
+    Each sample's outputs go to a column of ``scratch`` (``(rows, width)``,
+    cache-resident), which is copied to the output ``rows`` every ``width``
+    samples: the physics writes to the cache, one loop per output streams to
+    memory. The sine and cosine of θ are computed again only where θ changes.
+    """
     nrows = VELOCITY_SIZE_FIXED if fixed2 else VELOCITY_SIZE
+    width = scratch.shape[1]
     failed = 0
-    for i in range(lo, hi):
-        s = impulse(
-            m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
-            m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
-            cx[i], cy[i], theta[i], k[i], mu[i], rho[i], ratio[i], fixed2, mode, energy,
-        )  # fmt: skip
-        status[i] = s[0]
-        if s[0] != 0.0:
-            failed += 1
-            continue
-        r = velocities(
-            m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
-            m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
-            cx[i], cy[i], fixed2, s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
-        )  # fmt: skip
+    t_last = math.nan
+    st = ct = 0.0
+    for a in range(lo, hi, width):
+        b = min(a + width, hi)
+        for i in range(a, b):
+            th = theta[i]
+            if th != t_last:
+                st = math.sin(th)
+                ct = math.cos(th)
+                t_last = th
+            s = impulse(
+                m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
+                m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
+                cx[i], cy[i], st, ct, k[i], mu[i], rho[i], ratio[i], fixed2, mode, energy,
+            )  # fmt: skip
+            status[i] = s[0]
+            if s[0] != 0.0:
+                failed += 1
+                continue
+            velocities(
+                m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
+                m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
+                cx[i], cy[i], fixed2, s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
+                scratch[:, i - a],
+            )  # fmt: skip
+            sliding[i] = s[12] != 0.0
         for j in range(nrows):
-            out[j, i] = r[j]
-        sliding[i] = s[12] != 0.0
+            rows[j][a:b] = scratch[j, : b - a]
     return failed
 
 
 def full_loop(
     m1, J1, x1, y1, h1, vx1, vy1, w1, m2, J2, x2, y2, h2, vx2, vy2, w2,
     cx, cy, theta, k, mu, rho, ratio, fixed2, mode, energy, lo, hi,
-    out, sliding, clock1, clock2, status,
+    scratch, rows, sliding, clock1, clock2, status,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
+    """:func:`impulse` and :func:`outputs` for samples ``lo:hi`` (see :func:`velocities_loop`).
+
+    The sines and cosines of θ and of the headings are computed again only where they change.
+    """
     nrows = FULL_SIZE_FIXED if fixed2 else FULL_SIZE
+    width = scratch.shape[1]
     failed = 0
-    for i in range(lo, hi):
-        s = impulse(
-            m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
-            m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
-            cx[i], cy[i], theta[i], k[i], mu[i], rho[i], ratio[i], fixed2, mode, energy,
-        )  # fmt: skip
-        status[i] = s[0]
-        if s[0] != 0.0:
-            failed += 1
-            continue
-        r = outputs(
-            m1[i], J1[i], x1[i], y1[i], h1[i], vx1[i], vy1[i], w1[i],
-            m2[i], J2[i], x2[i], y2[i], h2[i], vx2[i], vy2[i], w2[i],
-            cx[i], cy[i], fixed2, s[2], s[3], s[9], s[10], 1.0 + k[i], s[11], s[12],
-            False, 0.0, 0.0,
-        )  # fmt: skip
+    t_last = g1_last = g2_last = math.nan
+    st = ct = c1 = s1 = c2 = s2 = 0.0
+    for a in range(lo, hi, width):
+        b = min(a + width, hi)
+        for i in range(a, b):
+            th = theta[i]
+            if th != t_last:
+                st = math.sin(th)
+                ct = math.cos(th)
+                t_last = th
+            s = impulse(
+                m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
+                m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
+                cx[i], cy[i], st, ct, k[i], mu[i], rho[i], ratio[i], fixed2, mode, energy,
+            )  # fmt: skip
+            status[i] = s[0]
+            if s[0] != 0.0:
+                failed += 1
+                continue
+            g = h1[i]
+            if g != g1_last:
+                c1 = math.cos(g)
+                s1 = math.sin(g)
+                g1_last = g
+            g = h2[i]
+            if g != g2_last:
+                c2 = math.cos(g)
+                s2 = math.sin(g)
+                g2_last = g
+            o = scratch[:, i - a]
+            outputs(
+                m1[i], J1[i], x1[i], y1[i], c1, s1, vx1[i], vy1[i], w1[i],
+                m2[i], J2[i], x2[i], y2[i], c2, s2, vx2[i], vy2[i], w2[i],
+                cx[i], cy[i], fixed2, s[2], s[3], s[9], s[10], 1.0 + k[i], s[11], s[12],
+                False, 0.0, 0.0, o,
+            )  # fmt: skip
+            sliding[i] = o[FULL_SIZE] != 0.0
+            clock1[i] = o[FULL_SIZE + 1]
+            if not fixed2:
+                clock2[i] = o[FULL_SIZE + 2]
         for j in range(nrows):
-            out[j, i] = r[j]
-        sliding[i] = r[FULL_SIZE] != 0.0
-        clock1[i] = r[FULL_SIZE + 1]
-        if not fixed2:
-            clock2[i] = r[FULL_SIZE + 2]
+            rows[j][a:b] = scratch[j, : b - a]
     return failed
 
 
 def outputs_loop(
     m1, J1, x1, y1, h1, vx1, vy1, w1, m2, J2, x2, y2, h2, vx2, vy2, w2,
     cx, cy, fixed2, nx, ny, pn, pt, f, mu0, sliding_in, has_moments, moment1, moment2,
-    out, sliding, clock1, clock2,
+    scratch, rows, sliding, clock1, clock2,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """:func:`outputs` per sample from a given impulse (the paper's procedure)."""
     nrows = FULL_SIZE_FIXED if fixed2 else FULL_SIZE
-    for i in range(out.shape[1]):
-        r = outputs(
-            m1[i], J1[i], x1[i], y1[i], h1[i], vx1[i], vy1[i], w1[i],
-            m2[i], J2[i], x2[i], y2[i], h2[i], vx2[i], vy2[i], w2[i],
-            cx[i], cy[i], fixed2, nx[i], ny[i], pn[i], pt[i], f[i], mu0[i], sliding_in[i],
-            has_moments, moment1[i], moment2[i],
-        )  # fmt: skip
+    width = scratch.shape[1]
+    n = sliding.size
+    for a in range(0, n, width):
+        b = min(a + width, n)
+        for i in range(a, b):
+            o = scratch[:, i - a]
+            outputs(
+                m1[i], J1[i], x1[i], y1[i], math.cos(h1[i]), math.sin(h1[i]),
+                vx1[i], vy1[i], w1[i],
+                m2[i], J2[i], x2[i], y2[i], math.cos(h2[i]), math.sin(h2[i]),
+                vx2[i], vy2[i], w2[i],
+                cx[i], cy[i], fixed2, nx[i], ny[i], pn[i], pt[i], f[i], mu0[i], sliding_in[i],
+                has_moments, moment1[i], moment2[i], o,
+            )  # fmt: skip
+            sliding[i] = o[FULL_SIZE] != 0.0
+            clock1[i] = o[FULL_SIZE + 1]
+            if not fixed2:
+                clock2[i] = o[FULL_SIZE + 2]
         for j in range(nrows):
-            out[j, i] = r[j]
-        sliding[i] = r[FULL_SIZE] != 0.0
-        clock1[i] = r[FULL_SIZE + 1]
-        if not fixed2:
-            clock2[i] = r[FULL_SIZE + 2]
+            rows[j][a:b] = scratch[j, : b - a]
     return 0

@@ -4,10 +4,10 @@ One sample (every input a number) calls the Python functions directly: no
 numba, no JIT, a few microseconds. Arrays are flattened to 1-D (broadcast
 inputs keep stride 0, nothing is copied) and run by the compiled loops of
 :mod:`crashrecon.core._planar_jit`, in ranges of samples on up to two threads
-(:mod:`crashrecon.core._threads`; the loops release the GIL). Every output
-is one row of a single ``(rows, N)`` buffer written once by the fused loop;
-the rows start at staggered offsets within a 4 KiB page, so that the dozens
-of output streams the loop writes at once do not alias in the caches.
+(:mod:`crashrecon.core._threads`; the loops release the GIL). A loop computes
+the outputs of a few hundred samples into a cache-resident scratch array and
+then copies each output's stretch to its array, so the physics never waits
+on memory and each output streams to memory in one sequential pass.
 
 Per-sample errors are those of the earlier numpy code, which evaluated blocks
 of ``BLOCK_SIZE`` samples in order: the first block with a failed check
@@ -74,20 +74,43 @@ def _inputs(arrays: dict[str, Any]) -> dict[str, Any]:
 
 # --------------------------------------------------------------------------- buffers
 
+#: Samples the compiled loops compute into their scratch before copying it out: the
+#: scratch (some 75 rows) stays in the L2 cache.
+SCRATCH_WIDTH = 256
 
-def rows_buffer(rows: int, n: int) -> np.ndarray:
-    """An uninitialised ``(rows, n)`` float array whose rows start spread over a page.
 
-    Rows of ``2^k`` samples would all start at the same offset in a 4 KiB
-    page; a loop writing them all at once then has its stores alias (4K
-    aliasing). The row stride is padded so that consecutive rows start
-    ``≈ 4096/rows`` bytes (a multiple of 64) apart within the page.
+def scratch(rows: int) -> np.ndarray:
+    """The ``(rows, SCRATCH_WIDTH)`` scratch of one loop call.
+
+    Its rows are padded by one cache line, so that they do not start at the
+    same offset in a 4 KiB page: a sample's outputs go down a column, and rows
+    a multiple of 4 KiB apart would all fall into one set of the L1 cache.
     """
-    if n * 8 < 4096:
-        return np.empty((rows, n))
-    step = 64 * max(1, 4096 // (64 * rows))
-    pad = (step - (n * 8) % 4096) % 4096 // 8
-    return np.empty((rows, n + pad))[:, :n]
+    return np.empty((rows, SCRATCH_WIDTH + 8))[:, :SCRATCH_WIDTH]
+
+
+def _allocate(
+    layout: list[tuple[str, int, bool]], rows: int, n: int
+) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, ...]]:
+    """One array per output (a vector ``(2, n)``) and the tuple of all their rows.
+
+    Separate arrays, not one ``(rows, n)`` block: an array above glibc's mmap
+    threshold (32 MiB at most) is fresh memory the kernel faults in on every
+    call, while arrays below it (a Monte-Carlo chunk's) are reused from the heap.
+    """
+    arrays: dict[str, np.ndarray] = {}
+    flat_rows: list[np.ndarray] = []
+    for name, row, vector in layout:
+        if row >= rows:
+            break
+        if vector:
+            a = np.empty((2, n))
+            flat_rows += [a[0], a[1]]
+        else:
+            a = np.empty(n)
+            flat_rows.append(a)
+        arrays[name] = a
+    return arrays, tuple(flat_rows)
 
 
 # --------------------------------------------------------------------------- errors
@@ -189,13 +212,21 @@ def _raise_failed(
     idx = list(np.argwhere(mask)[0])
     idx[0] += a
     i = int(np.ravel_multi_index(tuple(idx), shape))
-    sample = [float(flats[key][i]) for key in IMPULSE_KEYS]
-    value = _k.impulse(*sample, fixed2, mode, energy)[1]
+    value = (
+        float(flats["theta"][i]) if code == 1 else _impulse_at(flats, i, fixed2, mode, energy)[1]
+    )
     exc = make_error(code, value, mask, a, fixed2)
     if n0 > block:
         note = f"{int(union.sum())} samples in all" if blocks_failed > 1 else None
         exc = exc.with_mask(union, note)
     raise exc
+
+
+def _impulse_at(values: Any, i: Any, fixed2: bool, mode: int, energy: bool) -> tuple[float, ...]:
+    """:func:`_planar_kernels.impulse` of sample ``i`` of ``values`` (key → sequence or number)."""
+    x = [float(values[key][i] if i is not None else values[key]) for key in IMPULSE_KEYS]
+    theta = x[16]
+    return _k.impulse(*x[:16], math.sin(theta), math.cos(theta), *x[17:], fixed2, mode, energy)
 
 
 # --------------------------------------------------------------------------- runs
@@ -210,11 +241,17 @@ def _ranges(n: int) -> list[tuple[int, int]]:
     return [(lo, min(lo + size, n)) for lo in range(0, n, size)]
 
 
-def _run(loop: Any, args: tuple[Any, ...], outs: tuple[Any, ...], n: int) -> int:
+def _run(
+    loop: Any, args: tuple[Any, ...], outs: tuple[Any, ...], n: int, scratch_rows: int
+) -> int:
     ranges = _ranges(n)
     if len(ranges) == 1:
-        return int(loop(*args, 0, n, *outs))
-    results = _threads.block_map(lambda t: loop(*args, *ranges[t], *outs), len(ranges))
+        return int(loop(*args, 0, n, scratch(scratch_rows), *outs))
+
+    def task(t: int) -> int:  # each thread its own scratch
+        return int(loop(*args, *ranges[t], scratch(scratch_rows), *outs))
+
+    results = _threads.block_map(task, len(ranges))
     failed = 0
     for entry in results:
         ok, value = entry  # type: ignore[misc]
@@ -245,7 +282,7 @@ def solve(
     sliding = np.empty(n, bool)
     if full:
         rows = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
-        buf = rows_buffer(rows, n)
+        arrays_out, row_arrays = _allocate(layout, rows, n)
         clock1 = np.empty(n, np.int64)
         clock2 = np.empty(n if not fixed2 else 0, np.int64)
         args = (
@@ -253,22 +290,18 @@ def solve(
             *(flats[key] for key in ("cx", "cy", "theta", "k", "mu", "rho", "ratio")),
             fixed2, mode, energy,
         )  # fmt: skip
-        failed = _run(jit.full_loop, args, (buf, sliding, clock1, clock2, status), n)
+        outs = (row_arrays, sliding, clock1, clock2, status)
+        failed = _run(jit.full_loop, args, outs, n, _k.FULL_SIZE + 3)
     else:
         rows = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
-        buf = rows_buffer(rows, n)
+        arrays_out, row_arrays = _allocate(layout, rows, n)
         args = (*(flats[key] for key in IMPULSE_KEYS), fixed2, mode, energy)
-        failed = _run(jit.velocities_loop, args, (buf, sliding, status), n)
+        failed = _run(jit.velocities_loop, args, (row_arrays, sliding, status), n, rows)
     if failed:
         _raise_failed(status, shape, flats, fixed2, mode, energy, block)
     out: dict[str, Any] = {}
-    for name, row, vector in layout:
-        if row >= rows:
-            break
-        if vector:
-            out[name] = buf[row : row + 2].reshape(2, *shape)
-        else:
-            out[name] = buf[row].reshape(shape)
+    for name, a in arrays_out.items():
+        out[name] = a.reshape(a.shape[:-1] + shape)
     out["sliding"] = sliding.reshape(shape)
     if full:
         out["1.pdof_clock"] = clock1.reshape(shape)
@@ -295,20 +328,25 @@ def _solve_one(
 ) -> dict[str, Any]:
     """One sample, by the Python functions themselves."""
     vals = [float(a[key]) for key in IMPULSE_KEYS]
-    s = _k.impulse(*vals, fixed2, mode, energy)
+    theta = vals[16]
+    s = _k.impulse(*vals[:16], math.sin(theta), math.cos(theta), *vals[17:], fixed2, mode, energy)
     if s[0]:
-        raise make_error(int(s[0]), s[1], np.asarray(True), 0, fixed2)
+        value = vals[16] if s[0] == 1.0 else s[1]
+        raise make_error(int(s[0]), value, np.asarray(True), 0, fixed2)
     body = vals[:14]
     if full:
         h1, h2 = float(a["a_heading"]), float(a["b_heading"])
-        b = [*body[:4], h1, *body[4:11], h2, *body[11:14]]
-        r = _k.outputs(
+        b = [*body[:4], math.cos(h1), math.sin(h1), *body[4:11], math.cos(h2), math.sin(h2)]
+        b += body[11:14]
+        r = [0.0] * (_k.FULL_SIZE + 3)
+        _k.outputs(
             *b, vals[14], vals[15], fixed2, s[2], s[3], s[9], s[10], 1.0 + vals[17], s[11],
-            s[12], False, 0.0, 0.0,
+            s[12], False, 0.0, 0.0, r,
         )  # fmt: skip
         size = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
     else:
-        r = _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11])
+        r = [0.0] * _k.VELOCITY_SIZE
+        _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11], r)
         size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
     buf = np.array(r[:size])
     items = list(buf)  # numpy numbers, made in one C loop
@@ -354,23 +392,31 @@ def outputs(
     has = moments is not None
     rows = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
     if shape == ():
-        r = _k.outputs(
-            *(float(v) for v in bodies), float(cx), float(cy), fixed2, float(nx), float(ny),
+        r = [0.0] * (_k.FULL_SIZE + 3)
+        c = [float(v) for v in bodies]
+        h1, h2 = c[4], c[12]
+        c = [*c[:4], math.cos(h1), math.sin(h1), *c[5:12], math.cos(h2), math.sin(h2), *c[13:]]
+        _k.outputs(
+            *c, float(cx), float(cy), fixed2, float(nx), float(ny),
             float(pn), float(pt), float(f), float(mu0), float(sliding), has, float(m1),
-            float(m2),
+            float(m2), r,
         )  # fmt: skip
         buf = np.array(r[:rows])
-        clocks = (np.int64(r[-2]), np.int64(r[-1]))
+        clocks = (np.int64(r[-2]), np.int64(r[-1]) if not fixed2 else None)
         slid = np.bool_(r[_k.FULL_SIZE] != 0.0)
+        row_arrays = tuple(buf[j].reshape(()) for j in range(rows))
     else:
         from crashrecon.core import _planar_jit as jit
 
         n = math.prod(shape)
         fl = [_readonly(flat(v, shape)) for v in values]
-        buf = rows_buffer(rows, n)
+        _, row_arrays = _allocate(_FULL_LAYOUT, rows, n)
         c1, c2 = np.empty(n, np.int64), np.empty(n, np.int64)
         sl = np.empty(n, bool)
-        jit.outputs_loop(*fl[:18], fixed2, *fl[18:25], has, *fl[25:], buf, sl, c1, c2)
+        jit.outputs_loop(
+            *fl[:18], fixed2, *fl[18:25], has, *fl[25:], scratch(_k.FULL_SIZE + 3),
+            row_arrays, sl, c1, c2,
+        )  # fmt: skip
         clocks = (c1.reshape(shape), c2.reshape(shape))
         slid = sl.reshape(shape)
     out: dict[str, Any] = {}
@@ -378,9 +424,9 @@ def outputs(
         if row >= rows:
             break
         if vector:
-            out[name] = (buf[row].reshape(shape), buf[row + 1].reshape(shape))
+            out[name] = (row_arrays[row].reshape(shape), row_arrays[row + 1].reshape(shape))
         else:
-            out[name] = buf[row].reshape(shape)
+            out[name] = row_arrays[row].reshape(shape)
     out["sliding"] = slid
     out["1.pdof_clock"] = clocks[0]
     if not fixed2:
