@@ -123,3 +123,11 @@ def flat(x: Any, shape: tuple[int, ...]) -> Array:
     if a.ndim == 0 or a.size == 1:
         return np.broadcast_to(a.reshape(()), (n,))
     return np.broadcast_to(a, shape).reshape(n)
+
+
+def readonly(x: Array) -> Array:
+    """A read-only view (compiled loops take read-only inputs: one signature for all)."""
+    if x.flags.writeable:
+        x = x.view()
+        x.flags.writeable = False
+    return x

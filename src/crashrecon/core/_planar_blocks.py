@@ -237,7 +237,7 @@ def _store(
 
 
 #: Kept for callers that set it: the threads take ranges of samples
-#: (:data:`crashrecon.core._planar_solve.TASK_SIZE`); results never depend on it.
+#: (:data:`crashrecon.core._ranges.TASK_SIZE`); results never depend on it.
 _THREAD_GROUP = 2
 
 

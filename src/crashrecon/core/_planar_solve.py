@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from crashrecon.core import _planar_kernels as _k
-from crashrecon.core import _threads
-from crashrecon.core._inputs import flat
+from crashrecon.core import _ranges
+from crashrecon.core._inputs import flat, readonly
 from crashrecon.errors import CrashReconError, InputError, NoSolutionError
 
 #: Inputs of :func:`_planar_kernels.impulse` (keys of ``planar._prepare``'s arrays).
@@ -39,9 +39,6 @@ BODY_KEYS = (
     "a_m", "a_J", "a_x", "a_y", "a_heading", "a_vx", "a_vy", "a_w",
     "b_m", "b_J", "b_x", "b_y", "b_heading", "b_vx", "b_vy", "b_w",
 )  # fmt: skip
-
-#: Samples of one range a thread takes at least (and the unit of the error emulation).
-TASK_SIZE = 16384
 
 
 def _layout(fields: tuple[tuple[str, bool], ...]) -> list[tuple[str, int, bool]]:
@@ -232,33 +229,11 @@ def _impulse_at(values: Any, i: Any, fixed2: bool, mode: int, energy: bool) -> t
 # --------------------------------------------------------------------------- runs
 
 
-def _ranges(n: int) -> list[tuple[int, int]]:
-    threads = _threads.get_threads()
-    if threads <= 1 or n < 2 * TASK_SIZE:
-        return [(0, n)]
-    # A few ranges per thread, so that a thread slowed by others does not hold up the call.
-    size = max(TASK_SIZE, -(-n // (4 * threads)))
-    return [(lo, min(lo + size, n)) for lo in range(0, n, size)]
-
-
 def _run(
     loop: Any, args: tuple[Any, ...], outs: tuple[Any, ...], n: int, scratch_rows: int
 ) -> int:
-    ranges = _ranges(n)
-    if len(ranges) == 1:
-        return int(loop(*args, 0, n, scratch(scratch_rows), *outs))
-
-    def task(t: int) -> int:  # each thread its own scratch
-        return int(loop(*args, *ranges[t], scratch(scratch_rows), *outs))
-
-    results = _threads.block_map(task, len(ranges))
-    failed = 0
-    for entry in results:
-        ok, value = entry  # type: ignore[misc]
-        if not ok:
-            raise value
-        failed += int(value)
-    return failed
+    """``loop`` over ranges of samples (each call its own scratch); the failed samples."""
+    return _ranges.run(lambda lo, hi: int(loop(*args, lo, hi, scratch(scratch_rows), *outs)), n)
 
 
 def solve(
@@ -277,7 +252,7 @@ def solve(
     from crashrecon.core import _planar_jit as jit
 
     n = math.prod(shape)
-    flats = {key: _readonly(flat(a[key], shape)) for key in (*IMPULSE_KEYS, *BODY_KEYS)}
+    flats = {key: readonly(flat(a[key], shape)) for key in (*IMPULSE_KEYS, *BODY_KEYS)}
     status = np.empty(n, np.int8)
     sliding = np.empty(n, bool)
     if full:
@@ -308,14 +283,6 @@ def solve(
         if not fixed2:
             out["2.pdof_clock"] = clock2.reshape(shape)
     return out
-
-
-def _readonly(x: np.ndarray) -> np.ndarray:
-    """A read-only view (the loops have one compiled signature: read-only inputs)."""
-    if x.flags.writeable:
-        x = x.view()
-        x.flags.writeable = False
-    return x
 
 
 def _solve_one(
@@ -409,7 +376,7 @@ def outputs(
         from crashrecon.core import _planar_jit as jit
 
         n = math.prod(shape)
-        fl = [_readonly(flat(v, shape)) for v in values]
+        fl = [readonly(flat(v, shape)) for v in values]
         _, row_arrays = _allocate(_FULL_LAYOUT, rows, n)
         c1, c2 = np.empty(n, np.int64), np.empty(n, np.int64)
         sl = np.empty(n, bool)

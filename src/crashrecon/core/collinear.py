@@ -20,18 +20,24 @@ Reconstruction Methods*, 3rd ed., ch. 4 (collinear impact).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crashrecon.core import _collinear_kernels as _kernels
+from crashrecon.core import _ranges
 from crashrecon.core._checks import (
+    as_float_array,
     check_finite,
     check_in_range,
     check_nonnegative,
     check_positive_or_inf,
 )
+from crashrecon.core._inputs import flat, readonly, shape_of
 from crashrecon.core._result import Result
 from crashrecon.errors import InputError
 
@@ -189,10 +195,35 @@ def impact(
     >>> many.v1_after.shape, float(many.v1_after[0])
     ((1000000,), -1.0)
     """
-    m1a, m2a = _masses(m1, m2)
+    m1a = as_float_array(m1, "m1")
+    v1a = as_float_array(v1, "v1")
+    m2a = as_float_array(m2, "m2")
+    v2a = as_float_array(v2, "v2")
+    k = as_float_array(restitution, "restitution")
+    shape = shape_of(m1a, v1a, m2a, v2a, k)
+    if shape == ():  # one impact: the kernel's Python function itself, no numba
+        r = _kernels.impact(float(m1a), float(v1a), float(m2a), float(v2a), float(k))
+        if r[0]:
+            _check_impact_inputs(m1a, v1a, m2a, v2a, k)
+        values: list[Any] = [np.float64(x) for x in r[1:]]
+    else:
+        from crashrecon.core._collinear_jit import impact_loop
+
+        n = math.prod(shape)
+        ins = [readonly(flat(a, shape)) for a in (m1a, v1a, m2a, v2a, k)]
+        out = tuple(np.empty(n) for _ in _kernels.FIELDS)
+        if _ranges.run(lambda lo, hi: int(impact_loop(*ins, lo, hi, out)), n):
+            _check_impact_inputs(m1a, v1a, m2a, v2a, k)
+        values = [o.reshape(shape) for o in out]
+    return CollinearImpact(**dict(zip(_kernels.FIELDS, values, strict=True)), restitution=k)
+
+
+def _check_impact_inputs(m1: Array, v1: Array, m2: Array, v2: Array, k: Array) -> None:
+    """Raise the error of the first input of :func:`impact` out of range (the kernel found one)."""
+    _masses(m1, m2)
     v1a = check_finite(v1, "v1")
     v2a = check_finite(v2, "v2")
-    k = check_in_range(restitution, "restitution", 0.0, 1.0)
+    check_in_range(k, "restitution", 0.0, 1.0)
     closing = v1a - v2a
     apart = closing < 0
     if np.any(apart):
@@ -204,32 +235,7 @@ def impact(
             "vehicle 1 must be the one behind, with v1 >= v2",
             mask=apart,
         )
-    if np.isinf(m1a).any() or np.isinf(m2a).any():
-        f1, f2 = _mass_fractions(m1a, m2a)
-        with np.errstate(invalid="ignore"):  # inf·0 in the branch np.where discards
-            mu = np.where(np.isinf(m1a), m2a, np.where(np.isinf(m2a), m1a, m1a * f2))
-    else:  # the common case, with fewer temporaries (10⁶ impacts at a time)
-        f2 = m2a / (m1a + m2a)
-        f1 = 1.0 - f2
-        mu = m1a * f2
-    u = v1a - f2 * closing  # = f1 v1 + f2 v2
-    one_plus_k = 1.0 + k
-    delta_v1 = -one_plus_k * f2 * closing
-    delta_v2 = one_plus_k * f1 * closing
-    s_comp = mu * closing
-    return CollinearImpact(
-        common_velocity=u,
-        v1_after=v1a + delta_v1,
-        v2_after=v2a + delta_v2,
-        delta_v1=delta_v1,
-        delta_v2=delta_v2,
-        closing_speed=closing,
-        separation_speed=k * closing,
-        energy_loss=0.5 * (1.0 - k * k) * s_comp * closing,
-        compression_impulse=s_comp,
-        restitution_impulse=k * s_comp,
-        restitution=k,
-    )
+    raise AssertionError("collinear kernel refused inputs that pass every check")  # a bug
 
 
 def pre_impact_velocities(
