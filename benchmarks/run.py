@@ -73,6 +73,29 @@ PYCRASH_MPH_TO_FPS = 1.46667
 TARGET_MC_SECONDS = 2.0
 TARGET_MC_BYTES = 2 * 1024**3
 TARGET_RATIO = {"planar": 100.0, "springs": 50.0}
+#: Issue 15 item 2: one solve against pycrash's IMPC (ratio pycrash / crashrecon at least),
+#: and the single collinear and spring solves (seconds at most).
+TARGET_SINGLE_RATIO = {"planar": 1.0, "planar_velocities": 3.0}
+TARGET_SINGLE_SECONDS = 20e-6
+#: Issue 15 item 3: time per sample at most this many times the bandwidth bound.
+TARGET_BOUND = {"collinear": 2.0, "planar_velocities": 3.0, "planar": 5.0}
+#: Bytes a solver must read and write per sample of the throughput workloads: its
+#: per-sample input arrays once and its output arrays once (outputs that restate an
+#: input are views, not written; flags and statuses 1 byte, clock hours 8).
+BYTES_PER_SAMPLE = {
+    "collinear": (120, "reads m1, v1, m2, v2, k (40 B); writes 10 outputs (80 B)"),
+    "planar_velocities": (
+        210,
+        "reads m, J of both, both velocities, vehicle 2's position, the impact point, the "
+        "plane angle, k, μ (120 B); writes 11 outputs, sliding and a status (90 B)",
+    ),
+    "planar": (
+        714,
+        "reads the same 120 B; writes 72 outputs, 2 clock hours, sliding and a status (594 B)",
+    ),
+}
+BYTES_PER_SAMPLE["planar_velocities_1t"] = BYTES_PER_SAMPLE["planar_velocities"]
+BYTES_PER_SAMPLE["planar_1t"] = BYTES_PER_SAMPLE["planar"]
 
 # Agreement tolerances of the side-by-side ΔV checks (relative to |ΔV|).
 # IMPC: both tools solve the same algebraic impulse equations in double
@@ -185,9 +208,13 @@ def make_springs(rng: np.random.Generator, n: int | None) -> Callable[[], Any]:
 
 
 def make_planar(
-    rng: np.random.Generator, n: int | None, solver: str = "impact"
+    rng: np.random.Generator, n: int | None, solver: str = "impact", prebuilt: bool = False
 ) -> Callable[[], Any]:
-    """The §9 right-angle collision with scattered inputs (sticking and sliding samples)."""
+    """The §9 right-angle collision with scattered inputs (sticking and sliding samples).
+
+    ``prebuilt``: the bodies are built outside the timed call, which is then the
+    solve alone (as pycrash's IMPC call is timed, on vehicle objects built before).
+    """
     from crashrecon.core import planar
 
     solve = getattr(planar, solver)
@@ -204,17 +231,27 @@ def make_planar(
     pos2 = point + 0.9 * d
     zero = np.zeros_like(v1)
 
-    def call() -> Any:
+    def bodies() -> tuple[Any, Any]:
         b1 = planar.PlanarBody.from_radius_of_gyration(m1, i1, (0.0, 0.0), 0.0, _vec(v1, zero))
         b2 = planar.PlanarBody.from_radius_of_gyration(m2, i2, pos2, -math.pi / 2, _vec(zero, -v2))
+        return b1, b2
+
+    if prebuilt:
+        body1, body2 = bodies()
+        return lambda: solve(body1, body2, point, plane, restitution=k, friction=mu)
+
+    def call() -> Any:
+        b1, b2 = bodies()
         return solve(b1, b2, point, plane, restitution=k, friction=mu)
 
     return call
 
 
-def make_planar_velocities(rng: np.random.Generator, n: int | None) -> Callable[[], Any]:
+def make_planar_velocities(
+    rng: np.random.Generator, n: int | None, prebuilt: bool = False
+) -> Callable[[], Any]:
     """As :func:`make_planar`, with ``planar.impact_velocities`` (IMPC's set of outputs)."""
-    return make_planar(rng, n, solver="impact_velocities")
+    return make_planar(rng, n, solver="impact_velocities", prebuilt=prebuilt)
 
 
 def _runout_segment(rng: np.random.Generator, n: int | None, friction: Any) -> Any:
@@ -271,7 +308,7 @@ class Workload:
     label: str
     module: str
     needs: tuple[str, ...]
-    make: Callable[[np.random.Generator, int | None], Callable[[], Any]]
+    make: Callable[..., Callable[[], Any]]
     description: str
     #: threads of the core's block loop (crashrecon.core._threads); None = its default
     threads: int | None = None
@@ -435,6 +472,7 @@ def child_scaling(key: str, sizes: Sequence[int], repeats: int, seed: int) -> di
         set_threads(w.threads)
     # Build and run one tiny call first so imports and caches are not timed.
     w.make(np.random.default_rng(seed), 8)()
+    bandwidth = [copy_bandwidth()]
     base = maxrss_bytes()
     points: list[dict[str, Any]] = []
     prev: tuple[int, float] | None = None
@@ -468,14 +506,33 @@ def child_scaling(key: str, sizes: Sequence[int], repeats: int, seed: int) -> di
         )
         prev = (n, float(peak))
         del call
-    return {"key": key, "baseline_rss": base, "points": points}
+    # The bandwidth now, again: the best of before and after the timings is the bound's.
+    bandwidth.append(copy_bandwidth())
+    return {"key": key, "baseline_rss": base, "points": points, "copy_bandwidth": bandwidth}
 
 
-def scalar_call_time(w: Workload, repeats: int) -> float:
-    """Best time of one call with scalar inputs, s."""
-    call = w.make(np.random.default_rng(1), None)
+def scalar_call_time(w: Workload, repeats: int, prebuilt: bool = False) -> float:
+    """Best time of one call with scalar inputs, s (``prebuilt``: input objects built before)."""
+    rng = np.random.default_rng(1)
+    call = w.make(rng, None, prebuilt=True) if prebuilt else w.make(rng, None)
     t, _, _ = best_time(call, repeats, min_batch_s=0.1 if repeats > 1 else 0.01)
     return t
+
+
+def copy_bandwidth(nbytes: int = 2**26, repeats: int = 7) -> float:
+    """The machine's copy bandwidth now, bytes read + written per second.
+
+    Best of ``repeats`` ``np.copyto`` of ``nbytes`` between two arrays touched
+    before (no page faults), far larger than the caches.
+    """
+    src = np.ones(nbytes // 8)
+    dst = np.zeros_like(src)
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        np.copyto(dst, src)
+        best = min(best, time.perf_counter() - t0)
+    return 2 * nbytes / best
 
 
 def numpy_reference(sizes: Sequence[int]) -> list[dict[str, float]]:
@@ -742,6 +799,35 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
 # Parts 1 and 4
 
 
+def _bound_row(
+    report: Report, w: Workload, n: int, per_sample: float, bandwidth: list[float]
+) -> None:
+    """Time per sample next to the bandwidth bound: bytes per sample / copy bandwidth."""
+    if w.key not in BYTES_PER_SAMPLE or not bandwidth:
+        return
+    nbytes, what = BYTES_PER_SAMPLE[w.key]
+    bw = max(bandwidth)
+    bound = nbytes / bw
+    ratio = per_sample / bound
+    target = TARGET_BOUND.get(w.key.removesuffix("_1t"))
+    marker = report.note(
+        "Bandwidth bound = bytes the solver must read and write per sample / the copy bandwidth "
+        "measured in the same process (np.copyto of 64 MiB between touched arrays, best of 7, "
+        "before and after its timings, the better kept; read + written bytes per second). "
+        "The time per sample includes the input objects' construction and checks, as in part 1."
+    )
+    report.add(
+        "1 bandwidth",
+        f"{w.label} {marker}",
+        fmt_n(n),
+        f"{fmt_time(per_sample)}/sample; bound {nbytes} B ({what}) / "
+        f"{bw / 1e9:.3g} GB/s = {fmt_time(bound)} → {ratio:.3g}× the bound "
+        f"(copy bandwidth {', '.join(f'{b / 1e9:.3g}' for b in bandwidth)} GB/s)",
+        f"≤ {target:g}× the bound" if target else "",
+        verdict(ratio <= target) if target else "",
+    )
+
+
 def part_throughput_and_scaling(
     report: Report,
     sizes: Sequence[int],
@@ -784,9 +870,15 @@ def part_throughput_and_scaling(
         except Exception as exc:  # report, don't hide: a broken solver is a finding
             scalar = math.nan
             report.notes.append(f"{w.label}: scalar call failed: {exc}")
+        solve_only = math.nan
+        if w.key in TARGET_SINGLE_RATIO:
+            try:
+                solve_only = scalar_call_time(w, scalar_repeats, prebuilt=True)
+            except Exception as exc:
+                report.notes.append(f"{w.label}: scalar solve failed: {exc}")
         if "seconds" in tp:
             t = tp["seconds"]
-            per_solve[w.key] = {"vector": t / n_throughput, "scalar": scalar}
+            per_solve[w.key] = {"vector": t / n_throughput, "scalar": scalar, "solve": solve_only}
             report.add(
                 "1 throughput",
                 w.label,
@@ -796,6 +888,7 @@ def part_throughput_and_scaling(
                 f"peak +{fmt_bytes(tp['peak_rss_increase'])}",
                 note=w.description,
             )
+            _bound_row(report, w, n_throughput, t / n_throughput, res.get("copy_bandwidth", []))
         else:
             text = f"skipped: {tp['skipped']}" if "skipped" in tp else "not measured"
             done = [p for p in res["points"] if "seconds" in p]
@@ -806,6 +899,15 @@ def part_throughput_and_scaling(
                     f"peak +{fmt_bytes(p['peak_rss_increase'])}"
                 )
             report.add("1 throughput", w.label, fmt_n(n_throughput), text, note=w.description)
+        if w.key in ("collinear", "springs") and math.isfinite(scalar):
+            report.add(
+                "1 single solve",
+                f"{w.label}, scalar inputs",
+                "1",
+                f"{fmt_time(scalar)} per call (input objects built in the call)",
+                f"≤ {fmt_time(TARGET_SINGLE_SECONDS)}",
+                verdict(scalar <= TARGET_SINGLE_SECONDS),
+            )
         if not scaled:
             continue
         cells = []
@@ -1257,13 +1359,16 @@ def part_pycrash(report: Report, per_solve: dict[str, dict[str, float]], quick: 
         per_solve.get("planar_velocities"),
         TARGET_RATIO["planar"],
         f"{ratio_note}{eq}",
+        TARGET_SINGLE_RATIO["planar_velocities"],
     )
     for key, label in (
         ("planar_velocities_1t", "IMPC vs planar.impact_velocities, 1 thread"),
         ("planar", "IMPC vs planar.impact (all outputs)"),
         ("planar_1t", "IMPC vs planar.impact (all outputs), 1 thread"),
     ):
-        _ratio_rows(report, label, t_pc, per_solve.get(key), None, ratio_note)
+        _ratio_rows(
+            report, label, t_pc, per_solve.get(key), None, ratio_note, TARGET_SINGLE_RATIO.get(key)
+        )
 
     # --- SDOF: pycrash.SDOF_Model vs crashrecon.core.springs.two_vehicles
     worst_default, worst_rich = 0.0, 0.0
@@ -1319,6 +1424,7 @@ def _ratio_rows(
     mine: dict[str, float] | None,
     target: float | None,
     marker: str,
+    single: float | None = None,
 ) -> None:
     if mine is None:
         report.add(
@@ -1330,6 +1436,19 @@ def _ratio_rows(
         return
     r_vec = t_pycrash / mine["vector"]
     r_sca = t_pycrash / mine["scalar"]
+    if single is not None and math.isfinite(mine.get("solve", math.nan)):
+        r_one = t_pycrash / mine["solve"]
+        report.add(
+            "3 pycrash",
+            f"one solve {label} {marker}",
+            "1",
+            f"pycrash {fmt_time(t_pycrash)}/solve; crashrecon {fmt_time(mine['solve'])} per "
+            f"solve (bodies built before, as pycrash's vehicles), {fmt_time(mine['scalar'])} "
+            f"with the bodies built in the call → ratio {r_one:.3g}× ({r_sca:.3g}× with the "
+            "bodies)",
+            f"≥ {single:g}×",
+            verdict(r_one >= single),
+        )
     report.add(
         "3 pycrash",
         f"speed {label} {marker}",

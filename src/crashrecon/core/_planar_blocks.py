@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crashrecon.core import _planar_solve
+from crashrecon.core._new import fast_new
 from crashrecon.core.planar_body import (
     PlanarBody,
     _Body,
@@ -27,7 +28,6 @@ from crashrecon.core.planar_body import (
 from crashrecon.core.planar_results import (
     PlanarImpact,
     VehicleImpact,
-    fast_new,
 )
 
 Array = NDArray[np.float64]

@@ -13,7 +13,7 @@ _compiled = compile_module(
     _source,
     (
         "_div", "_pdof", "_clock", "_vehicle", "impulse", "velocities", "outputs",
-        "velocities_loop", "full_loop", "outputs_loop",
+        "_copy_out", "velocities_loop", "full_loop", "outputs_loop",
     ),
 )  # fmt: skip
 

@@ -260,9 +260,9 @@ def velocities(
     m2: float, J2: float, x2: float, y2: float, vx2: float, vy2: float, w2: float,
     cx: float, cy: float, fixed2: bool,
     nx: float, ny: float, wn: float, wt: float, knn: float, knt: float, ktt: float,
-    pn: float, pt: float, o: Any,
+    pn: float, pt: float, o: Any, at: int,
 ) -> None:  # fmt: skip
-    """Write the outputs IMPC computes into ``o`` in the order of :data:`VELOCITY_FIELDS` (SI)."""
+    """Write the outputs IMPC computes into ``o[at:]`` in the order of :data:`VELOCITY_FIELDS` (SI)."""
     px = pn * nx - pt * ny
     py = pn * ny + pt * nx
     pmag = math.sqrt(px * px + py * py)
@@ -270,19 +270,19 @@ def velocities(
     # Energy P·(w + w')/2 with w' = w − K P in the contact frame.
     wn2 = 2.0 * wn - (knn * pn + knt * pt)
     wt2 = 2.0 * wt - (knt * pn + ktt * pt)
-    o[0] = px
-    o[1] = py
-    o[2] = 0.5 * (pn * wn2 + pt * wt2)
-    o[3] = vx1 - px * im1
-    o[4] = vy1 - py * im1
-    o[5] = w1 - ((cx - x1) * py - (cy - y1) * px) / J1
-    o[6] = pmag * im1
+    o[at + 0] = px
+    o[at + 1] = py
+    o[at + 2] = 0.5 * (pn * wn2 + pt * wt2)
+    o[at + 3] = vx1 - px * im1
+    o[at + 4] = vy1 - py * im1
+    o[at + 5] = w1 - ((cx - x1) * py - (cy - y1) * px) / J1
+    o[at + 6] = pmag * im1
     if not fixed2:
         im2 = 1.0 / m2
-        o[7] = vx2 + px * im2
-        o[8] = vy2 + py * im2
-        o[9] = w2 + ((cx - x2) * py - (cy - y2) * px) / J2
-        o[10] = pmag * im2
+        o[at + 7] = vx2 + px * im2
+        o[at + 8] = vy2 + py * im2
+        o[at + 9] = w2 + ((cx - x2) * py - (cy - y2) * px) / J2
+        o[at + 10] = pmag * im2
 
 
 def _pdof(fx: float, fy: float) -> float:
@@ -358,14 +358,14 @@ def outputs(
     vx2: float, vy2: float, w2: float,
     cx: float, cy: float, fixed2: bool,
     nx: float, ny: float, pn: float, pt: float, f: float, mu0: float, sliding: float,
-    has_moments: bool, moment1: float, moment2: float, o: Any,
+    has_moments: bool, moment1: float, moment2: float, o: Any, at: int,
 ) -> None:  # fmt: skip
     """Write every output of one sample from the total impulse ``(P_n, P_t)`` on vehicle 2 (SI).
 
     ``c1``, ``s1``, ``c2``, ``s2``: cosine and sine of the headings. ``f`` is
     ``1 + k``; ``mu0`` the critical impulse ratio; ``moment1``,
     ``moment2`` (where ``has_moments``) the yaw impulses on the vehicles of the
-    paper's lever-arm model instead of ``r × P``. ``o`` gets the
+    paper's lever-arm model instead of ``r × P``. ``o[at:]`` gets the
     :data:`FULL_FIELDS` floats (vehicle 2's only if it is not fixed), then
     ``sliding`` and the two clock hours (vehicle 2's only if it is not fixed).
     """
@@ -382,7 +382,7 @@ def outputs(
     q1y = -py
     va1x, va1y, wa1, ke1b, ke1a, mdv1x, mdv1y, jdw1, clock1 = _vehicle(
         m1, J1, c1, s1, vx1, vy1, w1, q1x, q1y, r1x, r1y, finv, pinv, has_moments, -moment1, o,
-        _V1,
+        at + _V1,
     )  # fmt: skip
     # Relative velocity before and after the impact at C, from the bodies' velocities.
     wax = va1x - wa1 * r1y
@@ -405,9 +405,9 @@ def outputs(
         r2y = cy - y2
         va2x, va2y, wa2, ke2b, ke2a, mdv2x, mdv2y, jdw2, clock2 = _vehicle(
             m2, J2, c2, s2, vx2, vy2, w2, px, py, r2x, r2y, finv, pinv, has_moments, moment2, o,
-            _V2,
+            at + _V2,
         )  # fmt: skip
-        o[FULL_SIZE + 2] = clock2
+        o[at + FULL_SIZE + 2] = clock2
         wx = wx1 - (vx2 - w2 * r2y)
         wy = wy1 - (vy2 + w2 * r2x)
         wax = wax - (va2x - wa2 * r2y)
@@ -425,41 +425,41 @@ def outputs(
     wcx = wx + (wax - wx) * finv
     wcy = wy + (way - wy) * finv
     loss_c = 0.5 * finv * (px * (wx + wcx) + py * (wy + wcy))
-    o[0] = nx
-    o[1] = ny
-    o[2] = tx
-    o[3] = ty
-    o[4] = px
-    o[5] = py
-    o[6] = pmag
-    o[7] = pn
-    o[8] = pt
-    o[9] = px * finv
-    o[10] = py * finv
-    o[11] = _div(pt, pn)
-    o[12] = mu0
-    o[13] = wn
-    o[14] = wx
-    o[15] = wy
-    o[16] = wcx
-    o[17] = wcy
-    o[18] = wax
-    o[19] = way
-    o[20] = e_before
-    o[21] = e_before - loss_c
-    o[22] = e_after
+    o[at + 0] = nx
+    o[at + 1] = ny
+    o[at + 2] = tx
+    o[at + 3] = ty
+    o[at + 4] = px
+    o[at + 5] = py
+    o[at + 6] = pmag
+    o[at + 7] = pn
+    o[at + 8] = pt
+    o[at + 9] = px * finv
+    o[at + 10] = py * finv
+    o[at + 11] = _div(pt, pn)
+    o[at + 12] = mu0
+    o[at + 13] = wn
+    o[at + 14] = wx
+    o[at + 15] = wy
+    o[at + 16] = wcx
+    o[at + 17] = wcy
+    o[at + 18] = wax
+    o[at + 19] = way
+    o[at + 20] = e_before
+    o[at + 21] = e_before - loss_c
+    o[at + 22] = e_after
     # Lever-arm moments ≠ r × P: the impulse work at C is not the energy change.
-    o[23] = e_before - e_after if has_moments and not fixed2 else e_n + e_t
-    o[24] = e_n
-    o[25] = e_t
-    o[26] = loss_c
-    o[27] = lin_x
-    o[28] = lin_y
-    o[29] = ang
-    o[30] = q1x
-    o[31] = q1y
-    o[FULL_SIZE] = sliding
-    o[FULL_SIZE + 1] = clock1
+    o[at + 23] = e_before - e_after if has_moments and not fixed2 else e_n + e_t
+    o[at + 24] = e_n
+    o[at + 25] = e_t
+    o[at + 26] = loss_c
+    o[at + 27] = lin_x
+    o[at + 28] = lin_y
+    o[at + 29] = ang
+    o[at + 30] = q1x
+    o[at + 31] = q1y
+    o[at + FULL_SIZE] = sliding
+    o[at + FULL_SIZE + 1] = clock1
 
 
 # --------------------------------------------------------------------------- loops
@@ -469,6 +469,14 @@ def outputs(
 # and no outputs. Each returns the number of failed samples.
 
 
+def _copy_out(scratch, stride, nrows, rows, a, b):  # type: ignore[no-untyped-def]
+    """Samples ``a:b`` of each output from the sample-major ``scratch`` to its array."""
+    for j in range(nrows):
+        row = rows[j]
+        for i in range(a, b):
+            row[i] = scratch[(i - a) * stride + j]
+
+
 def velocities_loop(
     m1, J1, x1, y1, vx1, vy1, w1, m2, J2, x2, y2, vx2, vy2, w2,
     cx, cy, theta, k, mu, rho, ratio, fixed2, mode, energy, lo, hi,
@@ -476,13 +484,14 @@ def velocities_loop(
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """:func:`impulse` and :func:`velocities` for samples ``lo:hi``.
 
-    Each sample's outputs go to a column of ``scratch`` (``(rows, width)``,
-    cache-resident), which is copied to the output ``rows`` every ``width``
-    samples: the physics writes to the cache, one loop per output streams to
-    memory. The sine and cosine of θ are computed again only where θ changes.
+    Sample ``i`` of a stretch of ``width`` samples writes its outputs to
+    ``scratch[(i − a)·stride:]`` (1-D, cache-resident), which is copied to the
+    output ``rows`` at the end of the stretch: the physics writes to the
+    cache, then one loop per output streams it to memory. The sine and cosine of θ are computed again only where θ changes.
     """
     nrows = VELOCITY_SIZE_FIXED if fixed2 else VELOCITY_SIZE
-    width = scratch.shape[1]
+    stride = VELOCITY_SIZE
+    width = scratch.size // stride
     failed = 0
     t_last = math.nan
     st = ct = 0.0
@@ -507,11 +516,10 @@ def velocities_loop(
                 m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
                 m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
                 cx[i], cy[i], fixed2, s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
-                scratch[:, i - a],
+                scratch, (i - a) * stride,
             )  # fmt: skip
             sliding[i] = s[12] != 0.0
-        for j in range(nrows):
-            rows[j][a:b] = scratch[j, : b - a]
+        _copy_out(scratch, stride, nrows, rows, a, b)
     return failed
 
 
@@ -525,7 +533,8 @@ def full_loop(
     The sines and cosines of θ and of the headings are computed again only where they change.
     """
     nrows = FULL_SIZE_FIXED if fixed2 else FULL_SIZE
-    width = scratch.shape[1]
+    stride = FULL_SIZE + 3
+    width = scratch.size // stride
     failed = 0
     t_last = g1_last = g2_last = math.nan
     st = ct = c1 = s1 = c2 = s2 = 0.0
@@ -556,19 +565,18 @@ def full_loop(
                 c2 = math.cos(g)
                 s2 = math.sin(g)
                 g2_last = g
-            o = scratch[:, i - a]
+            at = (i - a) * stride
             outputs(
                 m1[i], J1[i], x1[i], y1[i], c1, s1, vx1[i], vy1[i], w1[i],
                 m2[i], J2[i], x2[i], y2[i], c2, s2, vx2[i], vy2[i], w2[i],
                 cx[i], cy[i], fixed2, s[2], s[3], s[9], s[10], 1.0 + k[i], s[11], s[12],
-                False, 0.0, 0.0, o,
+                False, 0.0, 0.0, scratch, at,
             )  # fmt: skip
-            sliding[i] = o[FULL_SIZE] != 0.0
-            clock1[i] = o[FULL_SIZE + 1]
+            sliding[i] = scratch[at + FULL_SIZE] != 0.0
+            clock1[i] = scratch[at + FULL_SIZE + 1]
             if not fixed2:
-                clock2[i] = o[FULL_SIZE + 2]
-        for j in range(nrows):
-            rows[j][a:b] = scratch[j, : b - a]
+                clock2[i] = scratch[at + FULL_SIZE + 2]
+        _copy_out(scratch, stride, nrows, rows, a, b)
     return failed
 
 
@@ -579,24 +587,24 @@ def outputs_loop(
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """:func:`outputs` per sample from a given impulse (the paper's procedure)."""
     nrows = FULL_SIZE_FIXED if fixed2 else FULL_SIZE
-    width = scratch.shape[1]
+    stride = FULL_SIZE + 3
+    width = scratch.size // stride
     n = sliding.size
     for a in range(0, n, width):
         b = min(a + width, n)
         for i in range(a, b):
-            o = scratch[:, i - a]
+            at = (i - a) * stride
             outputs(
                 m1[i], J1[i], x1[i], y1[i], math.cos(h1[i]), math.sin(h1[i]),
                 vx1[i], vy1[i], w1[i],
                 m2[i], J2[i], x2[i], y2[i], math.cos(h2[i]), math.sin(h2[i]),
                 vx2[i], vy2[i], w2[i],
                 cx[i], cy[i], fixed2, nx[i], ny[i], pn[i], pt[i], f[i], mu0[i], sliding_in[i],
-                has_moments, moment1[i], moment2[i], o,
+                has_moments, moment1[i], moment2[i], scratch, at,
             )  # fmt: skip
-            sliding[i] = o[FULL_SIZE] != 0.0
-            clock1[i] = o[FULL_SIZE + 1]
+            sliding[i] = scratch[at + FULL_SIZE] != 0.0
+            clock1[i] = scratch[at + FULL_SIZE + 1]
             if not fixed2:
-                clock2[i] = o[FULL_SIZE + 2]
-        for j in range(nrows):
-            rows[j][a:b] = scratch[j, : b - a]
+                clock2[i] = scratch[at + FULL_SIZE + 2]
+        _copy_out(scratch, stride, nrows, rows, a, b)
     return 0

@@ -76,14 +76,13 @@ def _inputs(arrays: dict[str, Any]) -> dict[str, Any]:
 SCRATCH_WIDTH = 256
 
 
-def scratch(rows: int) -> np.ndarray:
-    """The ``(rows, SCRATCH_WIDTH)`` scratch of one loop call.
+def scratch(stride: int) -> np.ndarray:
+    """The 1-D scratch of one loop call: ``SCRATCH_WIDTH`` samples of ``stride`` outputs each.
 
-    Its rows are padded by one cache line, so that they do not start at the
-    same offset in a 4 KiB page: a sample's outputs go down a column, and rows
-    a multiple of 4 KiB apart would all fall into one set of the L1 cache.
+    Sample-major, so that a sample's outputs are consecutive (a few cache
+    lines); the loop copies each output out of it once per stretch.
     """
-    return np.empty((rows, SCRATCH_WIDTH + 8))[:, :SCRATCH_WIDTH]
+    return np.empty(SCRATCH_WIDTH * stride)
 
 
 def _allocate(
@@ -271,7 +270,9 @@ def solve(
         rows = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
         arrays_out, row_arrays = _allocate(layout, rows, n)
         args = (*(flats[key] for key in IMPULSE_KEYS), fixed2, mode, energy)
-        failed = _run(jit.velocities_loop, args, (row_arrays, sliding, status), n, rows)
+        failed = _run(
+            jit.velocities_loop, args, (row_arrays, sliding, status), n, _k.VELOCITY_SIZE
+        )
     if failed:
         _raise_failed(status, shape, flats, fixed2, mode, energy, block)
     out: dict[str, Any] = {}
@@ -308,12 +309,12 @@ def _solve_one(
         r = [0.0] * (_k.FULL_SIZE + 3)
         _k.outputs(
             *b, vals[14], vals[15], fixed2, s[2], s[3], s[9], s[10], 1.0 + vals[17], s[11],
-            s[12], False, 0.0, 0.0, r,
+            s[12], False, 0.0, 0.0, r, 0,
         )  # fmt: skip
         size = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
     else:
         r = [0.0] * _k.VELOCITY_SIZE
-        _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11], r)
+        _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11], r, 0)
         size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
     buf = np.array(r[:size])
     items = list(buf)  # numpy numbers, made in one C loop
@@ -366,7 +367,7 @@ def outputs(
         _k.outputs(
             *c, float(cx), float(cy), fixed2, float(nx), float(ny),
             float(pn), float(pt), float(f), float(mu0), float(sliding), has, float(m1),
-            float(m2), r,
+            float(m2), r, 0,
         )  # fmt: skip
         buf = np.array(r[:rows])
         clocks = (np.int64(r[-2]), np.int64(r[-1]) if not fixed2 else None)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,22 +22,6 @@ Array = NDArray[np.float64]
 
 
 # --------------------------------------------------------------------------- results
-
-
-def fast_new(cls: type[Any], fields: dict[str, Any]) -> Any:
-    """``cls(**fields)`` for a frozen result dataclass without ``__post_init__``.
-
-    The generated ``__init__`` of a frozen dataclass sets each field through
-    ``object.__setattr__``, some 0.2 µs a field: 5 µs of a 20 µs single impact
-    for the 70 fields of :class:`PlanarImpact`. The instance is the same; every
-    field must be given.
-    """
-    if len(fields) != len(cls.__dataclass_fields__):
-        missing = set(cls.__dataclass_fields__) - set(fields)
-        raise TypeError(f"{cls.__name__}: fields missing: {sorted(missing)}")
-    obj = object.__new__(cls)
-    obj.__dict__.update(fields)
-    return obj
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,7 @@ from crashrecon.core._checks import (
     check_nonnegative,
     check_positive_or_inf,
 )
+from crashrecon.core._new import fast_new
 from crashrecon.core._result import Result
 from crashrecon.core.spring_laws import (
     RIGID,
@@ -535,58 +536,54 @@ def _closed_form(
     cu1 = where(lamu1 > 0, 1.0 / where(lamu1 > 0, lamu1, 1.0), ns.inf)
     cu2 = where(lamu2 > 0, 1.0 / where(lamu2 > 0, lamu2, 1.0), ns.inf)
 
-    if shape is None:
-
-        def b_(a: Any) -> Any:
-            return a
-
-    else:
-
-        def b_(a: Any) -> Any:
-            return np.broadcast_to(a, shape) if np.shape(a) != shape else a
-
-    return SpringImpact(
-        mass1=b_(m1),
-        mass2=b_(m2),
-        closing_speed=b_(closing),
-        common_velocity=b_(u),
-        reduced_mass=b_(mu),
-        series_stiffness=b_(1.0 / lam),
-        angular_frequency=b_(1.0 / root),
-        compression_duration=b_(t1),
-        max_crush=b_(xm1 + xm2),
-        max_crush1=b_(xm1),
-        max_crush2=b_(xm2),
-        peak_force=b_(peak),
-        peak_acceleration1=b_(acc1),
-        peak_acceleration2=b_(acc2),
-        unloading_force1=b_(fu1),
-        unloading_force2=b_(fu2),
-        unloading_stiffness1=b_(cu1),
-        unloading_stiffness2=b_(cu2),
-        rebound1=b_(d1),
-        rebound2=b_(d2),
-        permanent_crush1=b_(perm1),
-        permanent_crush2=b_(perm2),
-        permanent_crush=b_(perm1 + perm2),
-        restitution_angular_frequency=b_(big_omega),
-        first_unloading_duration=b_(ta),
-        restitution_duration=b_(t2),
-        contact_duration=b_(t1 + t2),
-        v1_after=b_(v1p),
-        v2_after=b_(v2p),
-        delta_v1=b_(v1p - v1),
-        delta_v2=b_(v2p - v2),
-        separation_speed=b_(sep),
-        deformation_energy1=b_(e1),
-        deformation_energy2=b_(e2),
-        energy_returned1=b_(r1),
-        energy_returned2=b_(r2),
-        energy_absorbed1=b_(e1 - r1),
-        energy_absorbed2=b_(e2 - r2),
-        energy_loss=b_(e1 - r1 + e2 - r2),
-        restitution=b_(k_eff),
-    )
+    fields = {
+        "mass1": m1,
+        "mass2": m2,
+        "closing_speed": closing,
+        "common_velocity": u,
+        "reduced_mass": mu,
+        "series_stiffness": 1.0 / lam,
+        "angular_frequency": 1.0 / root,
+        "compression_duration": t1,
+        "max_crush": xm1 + xm2,
+        "max_crush1": xm1,
+        "max_crush2": xm2,
+        "peak_force": peak,
+        "peak_acceleration1": acc1,
+        "peak_acceleration2": acc2,
+        "unloading_force1": fu1,
+        "unloading_force2": fu2,
+        "unloading_stiffness1": cu1,
+        "unloading_stiffness2": cu2,
+        "rebound1": d1,
+        "rebound2": d2,
+        "permanent_crush1": perm1,
+        "permanent_crush2": perm2,
+        "permanent_crush": perm1 + perm2,
+        "restitution_angular_frequency": big_omega,
+        "first_unloading_duration": ta,
+        "restitution_duration": t2,
+        "contact_duration": t1 + t2,
+        "v1_after": v1p,
+        "v2_after": v2p,
+        "delta_v1": v1p - v1,
+        "delta_v2": v2p - v2,
+        "separation_speed": sep,
+        "deformation_energy1": e1,
+        "deformation_energy2": e2,
+        "energy_returned1": r1,
+        "energy_returned2": r2,
+        "energy_absorbed1": e1 - r1,
+        "energy_absorbed2": e2 - r2,
+        "energy_loss": e1 - r1 + e2 - r2,
+        "restitution": k_eff,
+    }
+    if shape is None:  # one scenario: numbers as they are, no per-field checks
+        return fast_new(SpringImpact, fields)  # type: ignore[no-any-return]
+    for name, value in fields.items():
+        if np.shape(value) != shape:
+            fields[name] = np.broadcast_to(value, shape)
+    return SpringImpact(**fields)
 
 
 def barrier(
