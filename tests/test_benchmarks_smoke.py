@@ -67,6 +67,8 @@ def test_quick_main_prints_one_table_with_all_parts(tiny_run):
     assert parts == {
         "0 start-up",
         "1 throughput",
+        "1 bandwidth",
+        "1 single solve",
         "2 MC",
         "3 pycrash",
         "4 scaling",
@@ -276,3 +278,17 @@ def test_the_scaling_fit_recovers_known_exponents():
     pts = [{"n": n, "t": 3e-6 * n**1.0, "m": 5e7 + 0 * n} for n in (10**4, 10**5, 10**6)]
     assert module.fit(pts, "t") == pytest.approx(1.0, abs=1e-9)
     assert module.fit(pts, "m") == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_bandwidth_bound_is_bytes_over_the_measured_bandwidth(bench, tiny_run):
+    """Each bound row states bytes per sample / copy bandwidth, and the ratio to it."""
+    _, _, data = tiny_run
+    rows = [r for r in data["rows"] if r["part"] == "1 bandwidth"]
+    assert {r["what"].split(" [")[0] for r in rows} >= {
+        "collinear.impact",
+        "planar.impact",
+        "planar.impact_velocities",
+    }
+    for r in rows:
+        assert "B (" in r["result"] and "GB/s" in r["result"] and "× the bound" in r["result"]
+    assert bench.copy_bandwidth(nbytes=2**20, repeats=2) > 0
