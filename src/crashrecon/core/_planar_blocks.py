@@ -129,14 +129,28 @@ def _build(
     impact_point: Array,
 ) -> PlanarImpact:
     one = shape == ()
-    last = (*range(1, len(shape) + 1), 0)
-    if one:  # one impact: the outputs are final as they are
+    if one and not any(type(v) is tuple for v in full.values()):
+        # One impact: the outputs are final as they are.
+        def vehicle1(p: str, body: PlanarBody) -> VehicleImpact:
+            kw = {f: full[key] for f, key, _ in _PLAN[p]}
+            kw["velocity_before"] = _shown(body.velocity, (2,))
+            kw["yaw_rate_before"] = _shown(body.yaw_rate, ())
+            kw["impulse_point"] = point
+            if p == "2.":
+                kw["impulse"] = impulse
+            return fast_new(VehicleImpact, kw)  # type: ignore[no-any-return]
 
-        def get(key: str, vector: bool) -> Array:
-            val = full[key]
-            return _pair(val, shape) if type(val) is tuple else val
-    else:
-        get = _getter(full, shape, last)
+        point = _shown(impact_point, (2,))
+        impulse = full["impulse"]
+        kw = {f: full[key] for f, key, _ in _SYSTEM_PLAN}
+        kw["vehicle1"] = vehicle1("1.", body1)
+        kw["vehicle2"] = None if fixed2 else vehicle1("2.", body2)
+        kw["impact_point"] = point
+        kw["impulse"] = impulse
+        kw["restitution"] = _shown(k, ())
+        kw["friction"] = _shown(mu, ())
+        return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
+    get = _getter(full, shape, (*range(1, len(shape) + 1), 0))
 
     # One read-only array wherever an output restates an input or another output.
     point = _shown(impact_point, (*shape, 2))
@@ -151,7 +165,7 @@ def _build(
         kw["impulse_point"] = point
         if p == "2.":
             kw["impulse"] = impulse
-        return fast_new(VehicleImpact, kw)
+        return fast_new(VehicleImpact, kw)  # type: ignore[no-any-return]
 
     kw = {f: get(key, vector) for f, key, vector in _SYSTEM_PLAN}
     kw["vehicle1"] = vehicle("1.", body1)
@@ -160,7 +174,7 @@ def _build(
     kw["impulse"] = impulse
     kw["restitution"] = _shown(k, shape)
     kw["friction"] = _shown(mu, shape)
-    return fast_new(PlanarImpact, kw)
+    return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
 
 
 def _pair(val: tuple[Any, Any], shape: tuple[int, ...]) -> Array:
@@ -176,7 +190,7 @@ def _getter(full: dict[str, Any], shape: tuple[int, ...], last: tuple[int, ...])
         if vector:
             if isinstance(val, tuple):
                 return _pair(val, shape)
-            return val.transpose(last)
+            return val if not shape else val.transpose(last)
         return val if val.shape == shape else np.broadcast_to(val, shape)
 
     return get

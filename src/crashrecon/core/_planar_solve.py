@@ -53,6 +53,28 @@ _FULL_LAYOUT = _layout(_k.FULL_FIELDS)
 _VELOCITY_LAYOUT = _layout(_k.VELOCITY_FIELDS)
 
 
+def _split(layout: list[tuple[str, int, bool]], size: int) -> tuple[Any, Any]:
+    """``((names, rows), (names, rows))`` of the vectors and the numbers in rows ``< size``.
+
+    The vectors' rows as an ``(n, 2)`` index array, the numbers' as an index vector.
+    """
+    kept = [(name, row, vector) for name, row, vector in layout if row < size]
+    vectors = [name for name, _, vector in kept if vector]
+    vector_rows = np.array([[row, row + 1] for _, row, vector in kept if vector])
+    scalars = [name for name, _, vector in kept if not vector]
+    rows = np.array([row for _, row, vector in kept if not vector])
+    return (vectors, vector_rows), (scalars, rows)
+
+
+#: One impact's results: the vectors, made as rows of one array, and the numbers.
+_ONE_LAYOUT = {
+    (True, _k.FULL_SIZE): _split(_FULL_LAYOUT, _k.FULL_SIZE),
+    (True, _k.FULL_SIZE_FIXED): _split(_FULL_LAYOUT, _k.FULL_SIZE_FIXED),
+    (False, _k.VELOCITY_SIZE): _split(_VELOCITY_LAYOUT, _k.VELOCITY_SIZE),
+    (False, _k.VELOCITY_SIZE_FIXED): _split(_VELOCITY_LAYOUT, _k.VELOCITY_SIZE_FIXED),
+}
+
+
 def _model(arrays: dict[str, Any]) -> tuple[int, bool]:
     """``(mode, energy)`` of :func:`_planar_kernels.impulse` from ``_prepare``'s arrays."""
     mode = 1 if "ratio" in arrays else 2 if "of_critical" in arrays else 0
@@ -316,13 +338,10 @@ def _solve_one(
         r = [0.0] * _k.VELOCITY_SIZE
         _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11], r, 0)
         size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
-    buf = np.array(r[:size])
-    items = list(buf)  # numpy numbers, made in one C loop
-    out: dict[str, Any] = {}
-    for name, row, vector in layout:
-        if row >= size:
-            break
-        out[name] = buf[row : row + 2] if vector else items[row]
+    (vector_names, vector_rows), (names, rows) = _ONE_LAYOUT[full, size]
+    values = np.array(r)
+    out = dict(zip(vector_names, values[vector_rows], strict=True))  # (2,) rows of one array
+    out.update(zip(names, values[rows], strict=True))  # numpy numbers
     out["sliding"] = np.bool_(s[12] != 0.0)
     if full:
         out["1.pdof_clock"] = np.int64(r[-2])

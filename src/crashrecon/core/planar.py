@@ -193,6 +193,7 @@ from crashrecon.core._checks import (
     check_nonnegative,
     check_positive,
 )
+from crashrecon.core._new import fast_new
 from crashrecon.core._planar_blocks import (
     _block_shape,
     _build,
@@ -511,16 +512,13 @@ def impact_velocities(
 
     full = _planar_solve.solve(arrays, shape, fixed2, False, BLOCK_SIZE)
 
-    def get(name: str) -> Any:
-        if name not in full:
-            return None
-        val = full[name]
-        if name in ("velocity1_after", "velocity2_after", "impulse"):
-            return val if shape == () else np.moveaxis(val, 0, -1)
-        return val
-
-    return PlanarImpactVelocities(
-        **{f: get(f) for f in PlanarImpactVelocities.__dataclass_fields__}
+    if shape != ():  # vectors (2, *shape) → (*shape, 2) views
+        for name in ("velocity1_after", "velocity2_after", "impulse"):
+            if name in full:
+                full[name] = np.moveaxis(full[name], 0, -1)
+    get = full.get
+    return fast_new(  # type: ignore[no-any-return]
+        PlanarImpactVelocities, {f: get(f) for f in PlanarImpactVelocities.__dataclass_fields__}
     )
 
 
