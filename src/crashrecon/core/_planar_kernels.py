@@ -260,9 +260,9 @@ def velocities(
     m2: float, J2: float, x2: float, y2: float, vx2: float, vy2: float, w2: float,
     cx: float, cy: float, fixed2: bool,
     nx: float, ny: float, wn: float, wt: float, knn: float, knt: float, ktt: float,
-    pn: float, pt: float, o: Any, at: int,
+    pn: float, pt: float, o: Any, at: int, step: int,
 ) -> None:  # fmt: skip
-    """Write the outputs IMPC computes into ``o[at:]`` in the order of :data:`VELOCITY_FIELDS` (SI)."""
+    """Write the outputs IMPC computes into ``o[at::step]`` in the order of :data:`VELOCITY_FIELDS` (SI)."""
     px = pn * nx - pt * ny
     py = pn * ny + pt * nx
     pmag = math.sqrt(px * px + py * py)
@@ -270,19 +270,19 @@ def velocities(
     # Energy P·(w + w')/2 with w' = w − K P in the contact frame.
     wn2 = 2.0 * wn - (knn * pn + knt * pt)
     wt2 = 2.0 * wt - (knt * pn + ktt * pt)
-    o[at + 0] = px
-    o[at + 1] = py
-    o[at + 2] = 0.5 * (pn * wn2 + pt * wt2)
-    o[at + 3] = vx1 - px * im1
-    o[at + 4] = vy1 - py * im1
-    o[at + 5] = w1 - ((cx - x1) * py - (cy - y1) * px) / J1
-    o[at + 6] = pmag * im1
+    o[at + 0 * step] = px
+    o[at + 1 * step] = py
+    o[at + 2 * step] = 0.5 * (pn * wn2 + pt * wt2)
+    o[at + 3 * step] = vx1 - px * im1
+    o[at + 4 * step] = vy1 - py * im1
+    o[at + 5 * step] = w1 - ((cx - x1) * py - (cy - y1) * px) / J1
+    o[at + 6 * step] = pmag * im1
     if not fixed2:
         im2 = 1.0 / m2
-        o[at + 7] = vx2 + px * im2
-        o[at + 8] = vy2 + py * im2
-        o[at + 9] = w2 + ((cx - x2) * py - (cy - y2) * px) / J2
-        o[at + 10] = pmag * im2
+        o[at + 7 * step] = vx2 + px * im2
+        o[at + 8 * step] = vy2 + py * im2
+        o[at + 9 * step] = w2 + ((cx - x2) * py - (cy - y2) * px) / J2
+        o[at + 10 * step] = pmag * im2
 
 
 def _pdof(fx: float, fy: float) -> float:
@@ -301,9 +301,9 @@ def _clock(deg: float) -> float:
 def _vehicle(
     m: float, J: float, ch: float, sh: float, vx: float, vy: float, w: float,
     qx: float, qy: float, rx: float, ry: float, finv: float, pinv: float,
-    has_moment: bool, moment: float, o: Any, at: int,
+    has_moment: bool, moment: float, o: Any, at: int, step: int,
 ) -> tuple[float, float, float, float, float, float, float, float, float]:  # fmt: skip
-    """Write one vehicle's :data:`_VEHICLE` outputs into ``o[at:]``.
+    """Write one vehicle's :data:`_VEHICLE` outputs into ``o[at::step]``.
 
     ``ch``, ``sh`` are the cosine and sine of its heading; ``q`` is the impulse it receives, ``r`` = C − its c.g.; ``moment``
     overrides its yaw impulse where ``has_moment`` (the paper's lever-arm
@@ -329,25 +329,25 @@ def _vehicle(
     ke_b = 0.5 * (m * (vx * vx + vy * vy) + J * (w * w))
     ke_a = 0.5 * (m * (vax * vax + vay * vay) + J * (wa * wa))
     o[at] = vax
-    o[at + 1] = vay
-    o[at + 2] = vx + dvx * finv
-    o[at + 3] = vy + dvy * finv
-    o[at + 4] = math.sqrt(vx * vx + vy * vy)
-    o[at + 5] = math.sqrt(vax * vax + vay * vay)
-    o[at + 6] = wa
-    o[at + 7] = w + dw * finv
-    o[at + 8] = dvx
-    o[at + 9] = dvy
-    o[at + 10] = math.sqrt(dvx * dvx + dvy * dvy)
-    o[at + 11] = dw
-    o[at + 12] = true_mz * pinv
-    o[at + 13] = pdof
-    o[at + 14] = pdof_deg
-    o[at + 15] = ke_b
-    o[at + 16] = ke_a
-    o[at + 17] = mdvx - qx
-    o[at + 18] = mdvy - qy
-    o[at + 19] = jdw - true_mz
+    o[at + 1 * step] = vay
+    o[at + 2 * step] = vx + dvx * finv
+    o[at + 3 * step] = vy + dvy * finv
+    o[at + 4 * step] = math.sqrt(vx * vx + vy * vy)
+    o[at + 5 * step] = math.sqrt(vax * vax + vay * vay)
+    o[at + 6 * step] = wa
+    o[at + 7 * step] = w + dw * finv
+    o[at + 8 * step] = dvx
+    o[at + 9 * step] = dvy
+    o[at + 10 * step] = math.sqrt(dvx * dvx + dvy * dvy)
+    o[at + 11 * step] = dw
+    o[at + 12 * step] = true_mz * pinv
+    o[at + 13 * step] = pdof
+    o[at + 14 * step] = pdof_deg
+    o[at + 15 * step] = ke_b
+    o[at + 16 * step] = ke_a
+    o[at + 17 * step] = mdvx - qx
+    o[at + 18 * step] = mdvy - qy
+    o[at + 19 * step] = jdw - true_mz
     return vax, vay, wa, ke_b, ke_a, mdvx, mdvy, jdw, _clock(pdof_deg)
 
 
@@ -358,14 +358,14 @@ def outputs(
     vx2: float, vy2: float, w2: float,
     cx: float, cy: float, fixed2: bool,
     nx: float, ny: float, pn: float, pt: float, f: float, mu0: float, sliding: float,
-    has_moments: bool, moment1: float, moment2: float, o: Any, at: int,
+    has_moments: bool, moment1: float, moment2: float, o: Any, at: int, step: int,
 ) -> None:  # fmt: skip
     """Write every output of one sample from the total impulse ``(P_n, P_t)`` on vehicle 2 (SI).
 
     ``c1``, ``s1``, ``c2``, ``s2``: cosine and sine of the headings. ``f`` is
     ``1 + k``; ``mu0`` the critical impulse ratio; ``moment1``,
     ``moment2`` (where ``has_moments``) the yaw impulses on the vehicles of the
-    paper's lever-arm model instead of ``r × P``. ``o[at:]`` gets the
+    paper's lever-arm model instead of ``r × P``. ``o[at::step]`` gets the
     :data:`FULL_FIELDS` floats (vehicle 2's only if it is not fixed), then
     ``sliding`` and the two clock hours (vehicle 2's only if it is not fixed).
     """
@@ -382,7 +382,7 @@ def outputs(
     q1y = -py
     va1x, va1y, wa1, ke1b, ke1a, mdv1x, mdv1y, jdw1, clock1 = _vehicle(
         m1, J1, c1, s1, vx1, vy1, w1, q1x, q1y, r1x, r1y, finv, pinv, has_moments, -moment1, o,
-        at + _V1,
+        at + _V1 * step, step,
     )  # fmt: skip
     # Relative velocity before and after the impact at C, from the bodies' velocities.
     wax = va1x - wa1 * r1y
@@ -405,9 +405,9 @@ def outputs(
         r2y = cy - y2
         va2x, va2y, wa2, ke2b, ke2a, mdv2x, mdv2y, jdw2, clock2 = _vehicle(
             m2, J2, c2, s2, vx2, vy2, w2, px, py, r2x, r2y, finv, pinv, has_moments, moment2, o,
-            at + _V2,
+            at + _V2 * step, step,
         )  # fmt: skip
-        o[at + FULL_SIZE + 2] = clock2
+        o[at + (FULL_SIZE + 2) * step] = clock2
         wx = wx1 - (vx2 - w2 * r2y)
         wy = wy1 - (vy2 + w2 * r2x)
         wax = wax - (va2x - wa2 * r2y)
@@ -425,41 +425,41 @@ def outputs(
     wcx = wx + (wax - wx) * finv
     wcy = wy + (way - wy) * finv
     loss_c = 0.5 * finv * (px * (wx + wcx) + py * (wy + wcy))
-    o[at + 0] = nx
-    o[at + 1] = ny
-    o[at + 2] = tx
-    o[at + 3] = ty
-    o[at + 4] = px
-    o[at + 5] = py
-    o[at + 6] = pmag
-    o[at + 7] = pn
-    o[at + 8] = pt
-    o[at + 9] = px * finv
-    o[at + 10] = py * finv
-    o[at + 11] = _div(pt, pn)
-    o[at + 12] = mu0
-    o[at + 13] = wn
-    o[at + 14] = wx
-    o[at + 15] = wy
-    o[at + 16] = wcx
-    o[at + 17] = wcy
-    o[at + 18] = wax
-    o[at + 19] = way
-    o[at + 20] = e_before
-    o[at + 21] = e_before - loss_c
-    o[at + 22] = e_after
+    o[at + 0 * step] = nx
+    o[at + 1 * step] = ny
+    o[at + 2 * step] = tx
+    o[at + 3 * step] = ty
+    o[at + 4 * step] = px
+    o[at + 5 * step] = py
+    o[at + 6 * step] = pmag
+    o[at + 7 * step] = pn
+    o[at + 8 * step] = pt
+    o[at + 9 * step] = px * finv
+    o[at + 10 * step] = py * finv
+    o[at + 11 * step] = _div(pt, pn)
+    o[at + 12 * step] = mu0
+    o[at + 13 * step] = wn
+    o[at + 14 * step] = wx
+    o[at + 15 * step] = wy
+    o[at + 16 * step] = wcx
+    o[at + 17 * step] = wcy
+    o[at + 18 * step] = wax
+    o[at + 19 * step] = way
+    o[at + 20 * step] = e_before
+    o[at + 21 * step] = e_before - loss_c
+    o[at + 22 * step] = e_after
     # Lever-arm moments ≠ r × P: the impulse work at C is not the energy change.
-    o[at + 23] = e_before - e_after if has_moments and not fixed2 else e_n + e_t
-    o[at + 24] = e_n
-    o[at + 25] = e_t
-    o[at + 26] = loss_c
-    o[at + 27] = lin_x
-    o[at + 28] = lin_y
-    o[at + 29] = ang
-    o[at + 30] = q1x
-    o[at + 31] = q1y
-    o[at + FULL_SIZE] = sliding
-    o[at + FULL_SIZE + 1] = clock1
+    o[at + 23 * step] = e_before - e_after if has_moments and not fixed2 else e_n + e_t
+    o[at + 24 * step] = e_n
+    o[at + 25 * step] = e_t
+    o[at + 26 * step] = loss_c
+    o[at + 27 * step] = lin_x
+    o[at + 28 * step] = lin_y
+    o[at + 29 * step] = ang
+    o[at + 30 * step] = q1x
+    o[at + 31 * step] = q1y
+    o[at + FULL_SIZE * step] = sliding
+    o[at + (FULL_SIZE + 1) * step] = clock1
 
 
 # --------------------------------------------------------------------------- loops
@@ -469,12 +469,10 @@ def outputs(
 # and no outputs. Each returns the number of failed samples.
 
 
-def _copy_out(scratch, stride, nrows, rows, a, b):  # type: ignore[no-untyped-def]
-    """Samples ``a:b`` of each output from the sample-major ``scratch`` to its array."""
+def _copy_out(scratch, step, nrows, rows, a, b):  # type: ignore[no-untyped-def]
+    """Samples ``a:b`` of each output from its row of ``scratch`` to its array."""
     for j in range(nrows):
-        row = rows[j]
-        for i in range(a, b):
-            row[i] = scratch[(i - a) * stride + j]
+        rows[j][a:b] = scratch[j * step : j * step + b - a]
 
 
 def velocities_loop(
@@ -484,14 +482,17 @@ def velocities_loop(
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """:func:`impulse` and :func:`velocities` for samples ``lo:hi``.
 
-    Sample ``i`` of a stretch of ``width`` samples writes its outputs to
-    ``scratch[(i − a)·stride:]`` (1-D, cache-resident), which is copied to the
-    output ``rows`` at the end of the stretch: the physics writes to the
-    cache, then one loop per output streams it to memory. The sine and cosine of θ are computed again only where θ changes.
+    ``scratch`` holds ``width`` samples of every output, output ``j`` of sample
+    ``a + i`` at ``i + j·step`` (``step`` = ``width`` plus a cache line, so that
+    the rows do not fall into the same cache sets); it stays in the cache, and
+    at the end of each stretch of ``width`` samples each output's row is
+    copied to its array: the physics writes to the cache, and each output
+    streams to memory in one sequential copy. The sine and cosine of θ are computed again only where θ changes.
     """
     nrows = VELOCITY_SIZE_FIXED if fixed2 else VELOCITY_SIZE
     stride = VELOCITY_SIZE
-    width = scratch.size // stride
+    step = scratch.size // stride
+    width = step - 8
     failed = 0
     t_last = math.nan
     st = ct = 0.0
@@ -516,10 +517,10 @@ def velocities_loop(
                 m1[i], J1[i], x1[i], y1[i], vx1[i], vy1[i], w1[i],
                 m2[i], J2[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
                 cx[i], cy[i], fixed2, s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
-                scratch, (i - a) * stride,
+                scratch, i - a, step,
             )  # fmt: skip
             sliding[i] = s[12] != 0.0
-        _copy_out(scratch, stride, nrows, rows, a, b)
+        _copy_out(scratch, step, nrows, rows, a, b)
     return failed
 
 
@@ -534,7 +535,8 @@ def full_loop(
     """
     nrows = FULL_SIZE_FIXED if fixed2 else FULL_SIZE
     stride = FULL_SIZE + 3
-    width = scratch.size // stride
+    step = scratch.size // stride
+    width = step - 8
     failed = 0
     t_last = g1_last = g2_last = math.nan
     st = ct = c1 = s1 = c2 = s2 = 0.0
@@ -565,18 +567,18 @@ def full_loop(
                 c2 = math.cos(g)
                 s2 = math.sin(g)
                 g2_last = g
-            at = (i - a) * stride
+            at = i - a
             outputs(
                 m1[i], J1[i], x1[i], y1[i], c1, s1, vx1[i], vy1[i], w1[i],
                 m2[i], J2[i], x2[i], y2[i], c2, s2, vx2[i], vy2[i], w2[i],
                 cx[i], cy[i], fixed2, s[2], s[3], s[9], s[10], 1.0 + k[i], s[11], s[12],
-                False, 0.0, 0.0, scratch, at,
+                False, 0.0, 0.0, scratch, at, step,
             )  # fmt: skip
-            sliding[i] = scratch[at + FULL_SIZE] != 0.0
-            clock1[i] = scratch[at + FULL_SIZE + 1]
+            sliding[i] = scratch[at + FULL_SIZE * step] != 0.0
+            clock1[i] = scratch[at + (FULL_SIZE + 1) * step]
             if not fixed2:
-                clock2[i] = scratch[at + FULL_SIZE + 2]
-        _copy_out(scratch, stride, nrows, rows, a, b)
+                clock2[i] = scratch[at + (FULL_SIZE + 2) * step]
+        _copy_out(scratch, step, nrows, rows, a, b)
     return failed
 
 
@@ -588,23 +590,24 @@ def outputs_loop(
     """:func:`outputs` per sample from a given impulse (the paper's procedure)."""
     nrows = FULL_SIZE_FIXED if fixed2 else FULL_SIZE
     stride = FULL_SIZE + 3
-    width = scratch.size // stride
+    step = scratch.size // stride
+    width = step - 8
     n = sliding.size
     for a in range(0, n, width):
         b = min(a + width, n)
         for i in range(a, b):
-            at = (i - a) * stride
+            at = i - a
             outputs(
                 m1[i], J1[i], x1[i], y1[i], math.cos(h1[i]), math.sin(h1[i]),
                 vx1[i], vy1[i], w1[i],
                 m2[i], J2[i], x2[i], y2[i], math.cos(h2[i]), math.sin(h2[i]),
                 vx2[i], vy2[i], w2[i],
                 cx[i], cy[i], fixed2, nx[i], ny[i], pn[i], pt[i], f[i], mu0[i], sliding_in[i],
-                has_moments, moment1[i], moment2[i], scratch, at,
+                has_moments, moment1[i], moment2[i], scratch, at, step,
             )  # fmt: skip
-            sliding[i] = scratch[at + FULL_SIZE] != 0.0
-            clock1[i] = scratch[at + FULL_SIZE + 1]
+            sliding[i] = scratch[at + FULL_SIZE * step] != 0.0
+            clock1[i] = scratch[at + (FULL_SIZE + 1) * step]
             if not fixed2:
-                clock2[i] = scratch[at + FULL_SIZE + 2]
-        _copy_out(scratch, stride, nrows, rows, a, b)
+                clock2[i] = scratch[at + (FULL_SIZE + 2) * step]
+        _copy_out(scratch, step, nrows, rows, a, b)
     return 0

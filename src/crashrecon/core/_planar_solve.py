@@ -99,12 +99,13 @@ SCRATCH_WIDTH = 256
 
 
 def scratch(stride: int) -> np.ndarray:
-    """The 1-D scratch of one loop call: ``SCRATCH_WIDTH`` samples of ``stride`` outputs each.
+    """The 1-D scratch of one loop call: ``stride`` outputs of ``SCRATCH_WIDTH`` samples.
 
-    Sample-major, so that a sample's outputs are consecutive (a few cache
-    lines); the loop copies each output out of it once per stretch.
+    Output-major, one row of ``SCRATCH_WIDTH + 8`` per output: padded by one
+    cache line so that rows a power of two apart do not all fall into the same
+    sets of the L1 cache (a sample writes down a column of the rows).
     """
-    return np.empty(SCRATCH_WIDTH * stride)
+    return np.empty((SCRATCH_WIDTH + 8) * stride)
 
 
 def _allocate(
@@ -331,12 +332,12 @@ def _solve_one(
         r = [0.0] * (_k.FULL_SIZE + 3)
         _k.outputs(
             *b, vals[14], vals[15], fixed2, s[2], s[3], s[9], s[10], 1.0 + vals[17], s[11],
-            s[12], False, 0.0, 0.0, r, 0,
+            s[12], False, 0.0, 0.0, r, 0, 1,
         )  # fmt: skip
         size = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
     else:
         r = [0.0] * _k.VELOCITY_SIZE
-        _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11], r, 0)
+        _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11], r, 0, 1)
         size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
     (vector_names, vector_rows), (names, rows) = _ONE_LAYOUT[full, size]
     values = np.array(r)
@@ -386,7 +387,7 @@ def outputs(
         _k.outputs(
             *c, float(cx), float(cy), fixed2, float(nx), float(ny),
             float(pn), float(pt), float(f), float(mu0), float(sliding), has, float(m1),
-            float(m2), r, 0,
+            float(m2), r, 0, 1,
         )  # fmt: skip
         buf = np.array(r[:rows])
         clocks = (np.int64(r[-2]), np.int64(r[-1]) if not fixed2 else None)
