@@ -183,7 +183,11 @@ def scaling(sizes=SCALING_SIZES, max_seconds: float = 1800.0) -> dict[str, Any]:
                 if estimate > max_seconds:
                     skipped.append({"n": n, "estimated_seconds": estimate})
                     continue
-            points.append(cli_mc(case, n, folder, timeout=max(2 * max_seconds, 60)))
+            try:
+                points.append(cli_mc(case, n, folder, timeout=max(2 * max_seconds, 60)))
+            except RuntimeError as exc:  # e.g. the CLI refuses N for the memory it has
+                skipped.append({"n": n, "error": str(exc)})
+                break
     return {
         "points": points,
         "skipped": skipped,

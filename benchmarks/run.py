@@ -1588,13 +1588,13 @@ def part_cli_scaling(report: Report, quick: bool, max_seconds: float) -> None:
             verdict(p["peak_rss"] <= 1.5 * 2**30) if p["n"] == 10**7 else "",
         )
     for sk in res["skipped"]:
-        report.add(
-            "5 CLI scaling",
-            "time, peak memory",
-            fmt_n(sk["n"]),
-            f"skipped: would take ~{sk['estimated_seconds'] / 60:.0f} min (over "
-            f"--max-seconds {max_seconds:g})",
+        why = (
+            f"not run: {sk['error']}"
+            if "error" in sk
+            else f"skipped: would take ~{sk['estimated_seconds'] / 60:.0f} min (over "
+            f"--max-seconds {max_seconds:g})"
         )
+        report.add("5 CLI scaling", "time, peak memory", fmt_n(sk["n"]), why)
     te, tl, me = res["time_exponent"], res["time_exponent_large"], res["memory_exponent"]
     report.add(
         "5 CLI scaling",

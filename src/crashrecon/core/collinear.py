@@ -10,7 +10,10 @@ vehicle 1's travel; vehicle 1 is the striking vehicle behind vehicle 2, so an
 impact requires ``v1 >= v2`` (closing speed ``v1 - v2 >= 0``). A rigid wall
 is ``m2 = inf`` with ``v2 = 0``.
 
-All functions take SI floats or numpy arrays and broadcast.
+All functions take SI floats or numpy arrays and broadcast. :func:`impact`
+runs its physics, written once per sample in
+:mod:`crashrecon.core._collinear_kernels`, in Python for one impact and
+compiled (numba, cached) in one fused loop for arrays.
 
 References
 ----------

@@ -138,17 +138,22 @@ each vehicle's longitudinal axis, the common-velocity condition, and
 iteration of the direction until it agrees with the result.
 
 Modules: the bodies and their kinematics are :mod:`crashrecon.core.planar_body`,
-the result objects :mod:`crashrecon.core.planar_results`, the output assembly and
-the block/thread runner :mod:`crashrecon.core._planar_blocks`, and the paper's
-iterated procedure :mod:`crashrecon.core.planar_paper`; this module holds the
-impulse model and re-exports the public names of the first two.
+the result objects :mod:`crashrecon.core.planar_results`, the impulse model
+and every output, one sample at a time, :mod:`crashrecon.core._planar_kernels`
+(run by :mod:`crashrecon.core._planar_solve`), the result assembly
+:mod:`crashrecon.core._planar_blocks`, and the paper's iterated procedure
+:mod:`crashrecon.core.planar_paper`; this module holds the inputs' checks and
+re-exports the public names of the first two.
 
 All functions take SI floats or numpy arrays and broadcast: scalars of shape
 ``()`` or ``(N,)``, vectors of shape ``(2,)`` or ``(N, 2)`` (any broadcastable
-leading shape works). :func:`impact` evaluates large arrays in cache-sized
-blocks of samples (``BLOCK_SIZE``), each fully vectorised, on up to two threads
-(:mod:`crashrecon.core._threads`; ``with crashrecon.core._threads.threads(1):`` forces
-one); results are the same bit for bit on any number of threads. For Monte
+leading shape works). One impact (every input a number) runs the kernel's
+Python functions directly; arrays run the same functions compiled by numba
+(cached on disk, :mod:`crashrecon.core._jit`), fused into one loop per call,
+on up to two threads (:mod:`crashrecon.core._threads`;
+``with crashrecon.core._threads.threads(1):`` forces one); results are the same
+bit for bit on any number of threads, and those of one impact agree with an
+array's to rounding (1e-12 relative). For Monte
 Carlo over 10⁶ draws :func:`impact_velocities` returns only the essential
 arrays. Result fields that restate an input (velocities and yaw rates before,
 the impact point) or another field (vehicle 2's impulse is ``impulse``) are
@@ -233,11 +238,10 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-#: Samples per block of the vectorised kernel: the temporaries of one block
-#: stay in the CPU cache, which is 2–3× faster than whole-array passes over
-#: 10⁶ samples. Every block is fully vectorised; results do not depend on it
-#: (the text of a per-sample error does: it names the first offending sample
-#: of the first failing block and counts that block's others).
+#: Samples per block of the per-sample errors: an error names the first
+#: offending sample of the first block of this many samples that has one, and
+#: counts that block's others (the blocks the earlier numpy code evaluated in
+#: turn); results do not depend on it.
 BLOCK_SIZE = 16384
 
 # --------------------------------------------------------------------------- the model
