@@ -192,3 +192,13 @@ def test_shipped_data_is_small():
     size = sum(p.stat().st_size for p in SHIPPED_DATA.rglob("*") if p.is_file())
     assert size < 5_000_000
     assert (SHIPPED_DATA / "README.md").is_file()
+
+
+def test_a_data_name_too_long_for_the_file_system_is_not_found(no_env, tmp_path):
+    # hypothesis found it: Path.exists raises OSError (ENAMETOOLONG) for such a name
+    name = "1" * 600 + " kg"
+    with pytest.raises(CaseFileError, match="not found; looked in") as info:
+        resolve_data_path(name, load_case(_case(tmp_path / "case")), "analyses[0].data")
+    assert "analyses[0].data" in str(info.value) and len(str(info.value)) < 2000
+    res = runner.invoke(app, ["pulse", name])
+    assert res.exit_code == 2 and "Traceback" not in res.output

@@ -842,7 +842,7 @@ def resolve_data_path(text: str, case: Case, location: str) -> Path:
     CaseFileError
         Nothing exists at any of the places tried (they are listed).
     """
-    from crashrecon.data import data_candidates, not_found_message
+    from crashrecon.data import data_candidates, not_found_message, path_exists
 
     folder: Path | None = None
     if case.source.startswith("example:"):
@@ -853,7 +853,7 @@ def resolve_data_path(text: str, case: Case, location: str) -> Path:
         folder = Path(case.source).resolve().parent
     candidates = data_candidates(text, folder)
     for c, _ in candidates:
-        if c.exists():
+        if path_exists(c):
             return c.resolve()
     raise CaseFileError(
         not_found_message(text, candidates), location=location, path=case.source or None

@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from crashrecon.errors import DataFileError, excerpt
+from crashrecon.errors import DataFileError, excerpt, shorten
 
 __all__ = [
     "DATA_ENV",
@@ -35,6 +35,15 @@ DATA_ENV = "CRASHRECON_DATA"
 
 #: The folder of the shipped data (inside the installed package).
 SHIPPED_DATA = Path(__file__).resolve().parent
+
+
+def path_exists(path: Path) -> bool:
+    """``path.exists()``, but False for a name the system cannot look up (a component
+    longer than the file system allows raises ``OSError`` in ``Path.exists``)."""
+    try:
+        return path.exists()
+    except OSError:
+        return False
 
 
 def shipped_data(relative: str | Path) -> Path:
@@ -78,7 +87,7 @@ def data_candidates(text: str | Path, case_folder: Path | None = None) -> list[t
 
 def not_found_message(text: str | Path, candidates: list[tuple[Path, str]]) -> str:
     """The message for a data path found nowhere: every place looked in."""
-    tried = "; ".join(f"{path} ({where})" for path, where in candidates)
+    tried = "; ".join(f"{shorten(str(path), 240)} ({where})" for path, where in candidates)
     unset = "" if os.environ.get(DATA_ENV) else f" (${DATA_ENV} is not set)"
     return (
         f"data {excerpt(str(text))} not found; looked in: {tried}{unset}. Give an absolute path "
@@ -96,6 +105,6 @@ def resolve_data(text: str | Path, case_folder: Path | None = None) -> Path:
     """
     candidates = data_candidates(text, case_folder)
     for path, _ in candidates:
-        if path.exists():
+        if path_exists(path):
             return path.resolve()
     raise DataFileError(not_found_message(text, candidates))
