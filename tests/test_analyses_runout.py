@@ -8,8 +8,6 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from crashrecon.case import load_case_text
@@ -350,43 +348,6 @@ def test_monte_carlo_arrays_give_what_each_sample_gives_alone(slip):
                 )
                 compared += 1
     assert compared >= 20 * n
-
-
-@given(st.data())
-@settings(max_examples=100, deadline=None)
-def test_check_helpers_equal_the_numpy_expressions(data):
-    from crashrecon.analyses import runout as adapter
-
-    n = data.draw(st.sampled_from([1, 3, 40_000, 70_001]))
-    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
-    specials = [0.0, -0.0, 1e-9, np.nan, np.inf, -np.inf, -1.0]
-
-    def arr(scale):
-        a = rng.uniform(0.5, 1.5, n) * scale
-        for _ in range(data.draw(st.integers(0, 3))):
-            a[rng.integers(n)] = data.draw(st.sampled_from(specials))
-        return a
-
-    path = arr(10.0)
-    near = path * (1 + rng.choice([0.0, 1e-7, 1e-5], n))
-    with np.errstate(invalid="ignore"):
-        assert adapter._ends_at(near, path) == bool(
-            np.all(np.abs(near - path) <= 1e-6 * np.maximum(path, 1e-9))
-        )
-        e0 = arr(1e5)
-        x = e0 * (1 + rng.choice([0.0, 1e-13, 1e-11], n))
-        assert adapter._allclose(x, e0, 1e-12) == bool(np.allclose(x, e0, rtol=1e-12))
-        z = np.zeros(n)
-        z[rng.integers(n)] = data.draw(st.sampled_from(specials))
-        assert adapter._all_zero(z) == bool(np.all(z == 0))
-        rel = arr(0.01) * rng.choice([-1, 1], n)
-        tol = data.draw(st.sampled_from([0.05, 0.011, 1e-9]))
-        assert adapter._all_within(rel, tol) == bool(np.all(np.abs(rel) <= tol))
-    work, mass = np.abs(arr(1e4)), rng.uniform(900, 1100, n)
-    work[~np.isfinite(work)] = 1.0
-    end = data.draw(st.sampled_from([0.0, -0.0, 1.5]))
-    got, want = adapter._plus_kinetic(work, mass, end), work + 0.5 * mass * end**2
-    assert got is not work and got.tobytes() == want.tobytes()
 
 
 # ------------------------------------------------------------- defaults, warnings, models

@@ -12,15 +12,17 @@ Two types:
 from __future__ import annotations
 
 import dataclasses
-import math
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import v
-from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, Vehicle, register_analysis
+from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import coupled_friction, runout
+from crashrecon.core._result import Result
 from crashrecon.core.constants import STANDARD_GRAVITY
 from crashrecon.errors import CaseFileError
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table
@@ -242,57 +244,6 @@ class SegmentSpec(FrictionChoice):
             raise ValueError("sweep_radius goes with yaw_change")
         return self
 
-    def yaw(self, vehicle: Vehicle, location: str) -> Any:
-        """Signed heading change on this segment, rad (None without rotation).
-
-        From ``yaw_change``; from ``rotation_arc`` over the vehicle's tyre sweep
-        radius (counter-clockwise: an arc has no sign).
-        """
-        if self.yaw_change is not None:
-            return self.yaw_change
-        if self.rotation_arc is None:
-            return None
-        if vehicle.wheelbase is None or vehicle.track_width is None:
-            raise CaseFileError(
-                "rotation_work_model coupled places the wheels from the vehicle's wheelbase "
-                "and track_width; give them, or rotation_work_model: additive_paper",
-                location=location,
-            )
-        return self.rotation_arc / runout.tyre_sweep_radius(vehicle.wheelbase, vehicle.track_width)
-
-    def segment(self, vehicle: Vehicle, location: str) -> runout.PathSegment:
-        arc: Any = 0.0 if self.rotation_arc is None else self.rotation_arc
-        if self.yaw_change is not None:
-            radius = self.sweep_radius
-            if radius is None:
-                if vehicle.wheelbase is None or vehicle.track_width is None:
-                    raise CaseFileError(
-                        "yaw_change needs sweep_radius, or wheelbase and track_width of the vehicle",
-                        location=location,
-                    )
-                radius = runout.tyre_sweep_radius(vehicle.wheelbase, vehicle.track_width)
-            arc = runout.rotation_arc(self.yaw_change, radius)
-        common = {
-            "rolling_resistance": self.rolling_resistance,
-            "locked_fraction": self.locked_fraction,
-            "grade": self.grade,
-            "rotation_arc": arc,
-            "drag_force": self.drag_force,
-            "kerb_height": self.kerb_height,
-            "kerb_loss": self.kerb_loss,
-            "label": self.label,
-        }
-        if self.length is not None:
-            return runout.PathSegment(
-                self.length,
-                self.friction_model(),
-                slip_angle=0.0 if self.slip_angle is None else self.slip_angle,
-                **common,
-            )
-        return runout.PathSegment.from_components(
-            self.rolling_distance, self.sideslip_distance, self.friction_model(), **common
-        )
-
 
 class VehicleRunout(StrictModel):
     """One vehicle's motion just after the impact and its path to rest."""
@@ -357,12 +308,6 @@ class VehicleRunout(StrictModel):
             raise ValueError("velocity_after needs two components, e.g. ['6.0 m/s', '1.83 m/s']")
         return self
 
-    def impact_speed(self) -> Any:
-        """Speed just after the impact from the impact analysis (None if not given)."""
-        if self.velocity_after is not None:
-            return np.hypot(self.velocity_after[0], self.velocity_after[1])
-        return self.speed_after
-
 
 class RunoutEnergyBalanceSpec(AnalysisSpec):
     """Itemised run-out work, backward speeds and the collision's energy balance (§11–12)."""
@@ -396,11 +341,178 @@ class RunoutEnergyBalanceSpec(AnalysisSpec):
         return tuple(r.vehicle for r in self.runouts)
 
 
-def _radius_of_gyration(vehicle: Vehicle) -> Any:
-    if vehicle.radius_of_gyration is not None:
-        return vehicle.radius_of_gyration
-    if vehicle.yaw_inertia is not None:
-        return np.sqrt(vehicle.yaw_inertia / vehicle.mass)
+# --------------------------------------------------------------------------- results
+class _ByName:
+    """``result["field"]``: a result's fields read by name as well (as the dicts they
+    replace were read)."""
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in {f.name for f in dataclasses.fields(self)}:
+            raise KeyError(name)
+        return getattr(self, name)
+
+
+@dataclasses.dataclass(frozen=True)
+class Work(runout.RunoutWork):
+    """:class:`~crashrecon.core.runout.RunoutWork` with its fields' kinds declared (J, m)."""
+
+    field_kinds = MappingProxyType(
+        {
+            **dict.fromkeys(("sideslip", "rolling", "rotation", "braking", "grade"), "energy"),
+            **dict.fromkeys(("kerb", "drag", "total"), "energy"),
+            "distance": "length",
+        }
+    )
+
+    @classmethod
+    def of(cls, work: runout.RunoutWork) -> Work:
+        return cls(**{f.name: getattr(work, f.name) for f in dataclasses.fields(work)})
+
+
+@dataclasses.dataclass(frozen=True)
+class CollisionBalance(runout.CollisionEnergyBalance):
+    """:class:`~crashrecon.core.runout.CollisionEnergyBalance` with its kinds declared (J)."""
+
+    field_kinds = MappingProxyType(
+        dict.fromkeys(
+            (
+                "initial_energy",
+                "post_impact_energy",
+                "deformation_energy",
+                "runout_energy",
+                "deformation_energy_from_runout",
+            ),
+            "energy",
+        )
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelRunout(_ByName, Result):
+    """The run-out under the rotation work model not chosen (the report shows both):
+    its itemised work (J) and the speed just after the impact it gives (m/s)."""
+
+    field_kinds = MappingProxyType({"speed_from_runout": "speed"})
+
+    work: Work
+    speed_from_runout: Any
+
+
+@dataclasses.dataclass(frozen=True)
+class VehicleBalance(_ByName, Result):
+    """One vehicle's run-out energy balance (SI).
+
+    Attributes
+    ----------
+    work
+        Itemised work of the resistances along the path, J (and its length, m).
+    speed_from_runout
+        Speed just after the impact that the run-out implies, m/s.
+    runout_energy
+        Work plus the kinetic energy left where the path ends, J.
+    reconciliation
+        Against the energy from the impact analysis (None without ``speed_after``).
+    predicted_distance
+        Run-out distance the impact analysis's speed implies, m (single solves only).
+    coupled_slide
+        The coupled 3-DOF slide of the yawing segments (None without yaw).
+    coupled, additive_paper
+        The run-out under the other rotation work model (at most one of them; None
+        for the one the analysis uses).
+    """
+
+    field_kinds = MappingProxyType(
+        {"speed_from_runout": "speed", "runout_energy": "energy", "predicted_distance": "length"}
+    )
+
+    work: Work
+    speed_from_runout: Any
+    runout_energy: Any
+    reconciliation: runout.EnergyReconciliation | None
+    predicted_distance: Any
+    coupled_slide: coupled_friction.CoupledSlide | None = None
+    coupled: ModelRunout | None = None
+    additive_paper: ModelRunout | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        # the optional parts appear only where they exist (the JSON paths stay as they were)
+        out = super().to_dict()
+        for key in ("coupled_slide", "coupled", "additive_paper"):
+            if out[key] is None:
+                del out[key]
+        return out
+
+
+@dataclasses.dataclass(frozen=True)
+class _Run:
+    """What the presentation and the checks use of a vehicle's run-out beyond its result."""
+
+    name: str
+    mass: Any
+    work_mass: Any
+    segments: tuple[runout.PathSegment, ...]
+    paper_segments: tuple[runout.PathSegment, ...]
+    time: Any
+    initial_speed: Any
+    round_trip: Any
+    impact_energy: Any
+    impact_speed: Any
+    end_speed: Any
+
+
+class RunoutBalance(dict):
+    """The balance's result: ``{vehicle name: VehicleBalance, …, "collision":
+    CollisionBalance}`` (the JSON paths ``<name>.<vehicle>.…``), read-only; ``runs``
+    holds per vehicle what the checks and tables use besides."""
+
+    def __init__(self, items: dict[str, Any], runs: tuple[_Run, ...]) -> None:
+        super().__init__(items)
+        self.runs = runs
+
+    def _refuse(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("a run-out balance is read-only")
+
+    __setitem__ = __delitem__ = update = pop = popitem = clear = setdefault = _refuse
+
+    def __reduce__(self):
+        return (type(self), (dict(self), self.runs))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: x.to_dict() for k, x in self.items()}
+
+
+# --------------------------------------------------------------------------- (b) from values
+_SEGMENT_VALUES = (
+    "length",
+    "slip_angle",
+    "rolling_distance",
+    "sideslip_distance",
+    "rolling_resistance",
+    "locked_fraction",
+    "grade",
+    "rotation_arc",
+    "yaw_change",
+    "sweep_radius",
+    "drag_force",
+    "kerb_height",
+    "kerb_loss",
+)
+_VEHICLE_VALUES = ("radius_of_gyration", "yaw_inertia", "wheelbase", "track_width")
+_RUNOUT_VALUES = (
+    "speed_before",
+    "yaw_rate_before",
+    "speed_after",
+    "yaw_rate_after",
+    "weight",
+    "end_speed",
+)
+
+
+def _radius_of_gyration(x: CoreInputs, j: int) -> Any:
+    if x[f"{j}.radius_of_gyration"] is not None:
+        return x[f"{j}.radius_of_gyration"]
+    if x[f"{j}.yaw_inertia"] is not None:
+        return np.sqrt(x[f"{j}.yaw_inertia"] / x[f"{j}.mass"])
     return None
 
 
@@ -415,32 +527,72 @@ def _needs_gyration(yaw: Any, gyration: Any, location: str) -> Any:
     return gyration
 
 
-@dataclasses.dataclass(frozen=True)
-class _Comparison:
-    """The run-out under the model not chosen (the report shows both)."""
-
-    model: str
-    work: runout.RunoutWork
-    speed_from_runout: Any
+def _impact_speed(x: CoreInputs, j: int) -> Any:
+    """Speed just after the impact from the impact analysis (None if not given)."""
+    if f"{j}.velocity_after[0]" in x:
+        return np.hypot(x[f"{j}.velocity_after[0]"], x[f"{j}.velocity_after[1]"])
+    return x[f"{j}.speed_after"]
 
 
-@dataclasses.dataclass(frozen=True)
-class _VehicleResult:
-    name: str
-    mass: Any
-    work_mass: Any
-    gyration: Any
-    segments: tuple[runout.PathSegment, ...]
-    spec: VehicleRunout
-    backward: Any  # runout.RunoutSpeed, or its work, time and speed on Monte-Carlo arrays
-    speed_from_runout: Any
-    runout_energy: Any
-    impact_energy: Any
-    reconciliation: runout.EnergyReconciliation | None
-    predicted_distance: Any
-    coupled: coupled_friction.CoupledSlide | None
-    other: _Comparison | None
-    warnings: tuple[str, ...]
+def _sweep_radius(wheelbase: Any, track_width: Any) -> Any:
+    if wheelbase is None or track_width is None:
+        return None
+    return runout.tyre_sweep_radius(wheelbase, track_width)
+
+
+def _segment(s: dict[str, Any], wheelbase: Any, track_width: Any, where: str):
+    """A path segment from its case-file values (SI)."""
+    arc: Any = 0.0 if s["rotation_arc"] is None else s["rotation_arc"]
+    if s["yaw_change"] is not None:
+        radius = s["sweep_radius"]
+        if radius is None:
+            radius = _sweep_radius(wheelbase, track_width)
+            if radius is None:
+                raise CaseFileError(
+                    "yaw_change needs sweep_radius, or wheelbase and track_width of the vehicle",
+                    location=where,
+                )
+        arc = runout.rotation_arc(s["yaw_change"], radius)
+    common = {
+        "rolling_resistance": s["rolling_resistance"],
+        "locked_fraction": s["locked_fraction"],
+        "grade": s["grade"],
+        "rotation_arc": arc,
+        "drag_force": s["drag_force"],
+        "kerb_height": s["kerb_height"],
+        "kerb_loss": s["kerb_loss"],
+        "label": s["label"],
+    }
+    if s["length"] is not None:
+        return runout.PathSegment(
+            s["length"],
+            s["friction"],
+            slip_angle=0.0 if s["slip_angle"] is None else s["slip_angle"],
+            **common,
+        )
+    return runout.PathSegment.from_components(
+        s["rolling_distance"], s["sideslip_distance"], s["friction"], **common
+    )
+
+
+def _yaw(s: dict[str, Any], wheelbase: Any, track_width: Any, where: str) -> Any:
+    """Signed heading change on a segment, rad (None without rotation).
+
+    From ``yaw_change``; from ``rotation_arc`` over the vehicle's tyre sweep
+    radius (counter-clockwise: an arc has no sign).
+    """
+    if s["yaw_change"] is not None:
+        return s["yaw_change"]
+    if s["rotation_arc"] is None:
+        return None
+    radius = _sweep_radius(wheelbase, track_width)
+    if radius is None:
+        raise CaseFileError(
+            "rotation_work_model coupled places the wheels from the vehicle's wheelbase "
+            "and track_width; give them, or rotation_work_model: additive_paper",
+            location=where,
+        )
+    return s["rotation_arc"] / radius
 
 
 def _rotates(seg: runout.PathSegment) -> bool:
@@ -448,9 +600,11 @@ def _rotates(seg: runout.PathSegment) -> bool:
 
 
 def _couple(
-    r: VehicleRunout,
+    name: str,
+    values: list[dict[str, Any]],
     segs: tuple[runout.PathSegment, ...],
-    veh: Vehicle,
+    wheelbase: Any,
+    track_width: Any,
     gyration: Any,
     where: str,
 ) -> tuple[coupled_friction.CoupledSlide, tuple[runout.PathSegment, ...]]:
@@ -461,18 +615,18 @@ def _couple(
     c.g. displacement is shared out over them in proportion to their arcs.
     """
     turning = [j for j, seg in enumerate(segs) if _rotates(seg)]
-    for name in ("wheelbase", "track_width"):
-        if getattr(veh, name) is None:
+    for label, value in (("wheelbase", wheelbase), ("track_width", track_width)):
+        if value is None:
             raise CaseFileError(
-                f"rotation_work_model coupled places the wheels from the vehicle's {name}; "
+                f"rotation_work_model coupled places the wheels from the vehicle's {label}; "
                 "give wheelbase and track_width, or rotation_work_model: additive_paper",
-                location=f"vehicles.{r.vehicle}",
+                location=f"vehicles.{name}",
             )
     if gyration is None:
         raise CaseFileError(
             "rotation_work_model coupled needs the vehicle's radius_of_gyration or yaw_inertia "
             "(the yaw of the slide); give one, or rotation_work_model: additive_paper",
-            location=f"vehicles.{r.vehicle}",
+            location=f"vehicles.{name}",
         )
     dx: Any = 0.0
     dy: Any = 0.0
@@ -492,7 +646,7 @@ def _couple(
             )
         dx = dx + seg.length * np.cos(seg.slip_angle)
         dy = dy + seg.length * np.sin(seg.slip_angle)
-        dpsi = dpsi + r.segments[j].yaw(veh, loc)
+        dpsi = dpsi + _yaw(values[j], wheelbase, track_width, loc)
         arcs = arcs + seg.rotation_arc
         # the friction only scales the start state of the slide (μ(v): its value at rest)
         mu = seg.friction(np.zeros(())) if callable(seg.friction) else seg.friction
@@ -501,8 +655,8 @@ def _couple(
         np.hypot(dx, dy),
         np.arctan2(dy, dx),
         dpsi,
-        wheelbase=veh.wheelbase,
-        track_width=veh.track_width,
+        wheelbase=wheelbase,
+        track_width=track_width,
         radius_of_gyration=gyration,
         friction=np.maximum(mu_arc / arcs, 1e-9),
     )
@@ -514,83 +668,65 @@ def _couple(
     return slide, tuple(out)
 
 
-def _segment_warnings(name: str, r: VehicleRunout, segs: tuple[runout.PathSegment, ...]) -> list:
-    """A segment whose friction does no work; rolling inputs that locked wheels ignore."""
-    out = []
-    for j, (spec, seg) in enumerate(zip(r.segments, segs, strict=True)):
-        what = f"{name}: segment {j + 1}" + (f" ({spec.label})" if spec.label else "")
-        lam = np.asarray(seg.locked_fraction)
-        idle = (lam == 0) & (np.sin(seg.slip_angle) == 0) & (np.asarray(seg.rotation_arc) == 0)
-        given = spec.friction is None or np.any(np.asarray(spec.friction) > 0)
-        if given and np.any(idle):
-            out.append(
-                f"{what}: the friction does no work there (locked_fraction 0, slip_angle 0, "
-                "no yaw): only rolling resistance, grade, kerbs and drag slow the vehicle; "
-                "give locked_fraction 1 if the tyres slid, or the slip_angle"
-            )
-        rolling_inputs = spec.rolling_distance is not None or np.any(
-            np.asarray(spec.rolling_resistance) > 0
-        )
-        if "locked_fraction" not in spec.model_fields_set and rolling_inputs:
-            out.append(
-                f"{what}: locked_fraction not given, so 1 (every tyre sliding, as in "
-                "skid_to_stop): its rolling resistance and the split along and across the "
-                "wheels do no work; give locked_fraction: 0 for free-rolling wheels (§12)"
-            )
-    return out
-
-
-def _backward_of(work_mass: Any, segs: tuple[runout.PathSegment, ...], end_speed: Any) -> Any:
-    # on Monte-Carlo arrays: what the balance shows of speed_from_runout, with the forward
-    # round trip from the same laws (runout._balance_arrays); else speed_from_runout
+def _backward(work_mass: Any, segs: tuple[runout.PathSegment, ...], end_speed: Any) -> Any:
+    """speed_from_runout's initial speed, time and work, with the forward round trip;
+    a round trip that fails raises its error here (its samples are set aside)."""
     back = runout._balance_arrays(work_mass, segs, end_speed=end_speed)
-    if back is None:
-        back = runout.speed_from_runout(work_mass, segs, end_speed=end_speed)
+    if back.round_trip is None:
+        runout._forward_distance(back.initial_speed, work_mass, segs)  # raises its error
     return back
 
 
-def _vehicle(
-    name: str, r: VehicleRunout, case: Case, where: str, model: str = "coupled"
-) -> _VehicleResult:
-    veh = case.vehicle(name, location=where)
-    m = veh.mass
-    gyr = _radius_of_gyration(veh)
-    work_mass = m if r.weight is None else r.weight / STANDARD_GRAVITY
-    paper = tuple(s.segment(veh, f"{where}.segments[{j}]") for j, s in enumerate(r.segments))
+def _work_speed(x: CoreInputs, j: int, work_mass: Any, segs: tuple, gyration: Any) -> Any:
+    """The work and speed just after the impact under the model not chosen (no round trip)."""
+    m, end_speed = x[f"{j}.mass"], x[f"{j}.end_speed"]
+    work = runout._balance_arrays(work_mass, segs, end_speed=end_speed).work
+    speed = runout.post_impact_speed(
+        work.total + 0.5 * m * end_speed**2, m, x[f"{j}.yaw_rate_after"], gyration
+    )
+    return ModelRunout(Work.of(work), speed)
+
+
+def _vehicle(x: CoreInputs, j: int, model: str) -> tuple[VehicleBalance, _Run]:
+    name = x[f"{j}.name"]
+    where = x[f"{j}.where"]
+    m = x[f"{j}.mass"]
+    gyr = _radius_of_gyration(x, j)
+    wheelbase, track_width = x[f"{j}.wheelbase"], x[f"{j}.track_width"]
+    weight, end_speed, yaw_after = x[f"{j}.weight"], x[f"{j}.end_speed"], x[f"{j}.yaw_rate_after"]
+    work_mass = m if weight is None else weight / STANDARD_GRAVITY
+    values = [
+        {f: x[f"{j}.{k}.{f}"] for f in (*_SEGMENT_VALUES, "friction", "label")}
+        for k in range(x[f"{j}.segments"])
+    ]
+    paper = tuple(
+        _segment(s, wheelbase, track_width, f"{where}.segments[{k}]") for k, s in enumerate(values)
+    )
     segs, slide, other_segs = paper, None, None
     if any(_rotates(seg) for seg in paper):
         if model == "coupled":
-            slide, segs = _couple(r, paper, veh, gyr, where)
+            slide, segs = _couple(name, values, paper, wheelbase, track_width, gyr, where)
             other_segs = paper
         else:
             try:  # the coupled model beside the paper's, where the case allows it
-                slide, other_segs = _couple(r, paper, veh, gyr, where)
+                slide, other_segs = _couple(
+                    name, values, paper, wheelbase, track_width, gyr, where
+                )
             except CaseFileError:
                 slide, other_segs = None, None
-    back = _backward_of(work_mass, segs, r.end_speed)
+    back = _backward(work_mass, segs, end_speed)
+    gyration = _needs_gyration(yaw_after, gyr, where)
     # the run-out energy is the work plus what is left where the path ends
-    energy = _plus_kinetic(back.work.total, m, r.end_speed)
-    v_back = runout.post_impact_speed(
-        energy, m, r.yaw_rate_after, _needs_gyration(r.yaw_rate_after, gyr, where)
-    )
-    other = None
+    energy = back.work.total + 0.5 * m * end_speed**2
+    v_back = runout.post_impact_speed(energy, m, yaw_after, gyration)
+    others: dict[str, ModelRunout] = {}
     if other_segs is not None:
-        back2 = _backward_of(work_mass, other_segs, r.end_speed)
-        v2 = runout.post_impact_speed(
-            _plus_kinetic(back2.work.total, m, r.end_speed),
-            m,
-            r.yaw_rate_after,
-            _needs_gyration(r.yaw_rate_after, gyr, where),
-        )
-        other = _Comparison("additive_paper" if model == "coupled" else "coupled", back2.work, v2)
-    v_after = r.impact_speed()
-    impact = None
-    rec = None
-    predicted = None
+        other = "additive_paper" if model == "coupled" else "coupled"
+        others[other] = _work_speed(x, j, work_mass, other_segs, gyration)
+    v_after = _impact_speed(x, j)
+    impact = rec = predicted = None
     if v_after is not None:
-        impact = runout._kinetic_total(
-            m, v_after, r.yaw_rate_after, _needs_gyration(r.yaw_rate_after, gyr, where)
-        )
+        impact = runout._kinetic_total(m, v_after, yaw_after, gyration)
         rec = runout.reconcile(impact, energy)
         # forward check: the run-out the impact-derived energy would give on the same path;
         # on a deterministic solve only — on Monte-Carlo arrays it would double the run's time
@@ -598,104 +734,26 @@ def _vehicle(
             predicted = runout.runout_distance(
                 np.sqrt(2.0 * impact / work_mass), work_mass, segs
             ).distance
-    return _VehicleResult(
+    balance = VehicleBalance(Work.of(back.work), v_back, energy, rec, predicted, slide, **others)
+    run = _Run(
         name,
         m,
         work_mass,
-        gyr,
         segs,
-        r,
-        back,
-        v_back,
-        energy,
+        paper,
+        back.time,
+        back.initial_speed,
+        back.round_trip,
         impact,
-        rec,
-        predicted,
-        slide,
-        other,
-        tuple(_segment_warnings(name, r, paper)),
+        v_after,
+        end_speed,
     )
-
-
-def _plus_kinetic(work: Any, mass: Any, end_speed: Any) -> Any:
-    """``work + 0.5 * mass * end_speed**2``, J, in a new array.
-
-    At rest where the path ends (``end_speed`` the number 0) and with a finite
-    mass that adds ±0, and a work is never −0: ``work + 0.0``, without the two
-    temporaries of the mass term.
-    """
-    m = np.asarray(mass, dtype=float)
-    if (
-        np.ndim(work) > 0
-        and np.ndim(end_speed) == 0
-        and end_speed == 0
-        and np.shape(work) == np.broadcast_shapes(np.shape(work), m.shape)
-        and (m.size == 0 or (math.isfinite(m.min()) and math.isfinite(m.max())))
-    ):
-        return np.add(work, 0.0)
-    return work + 0.5 * mass * end_speed**2
+    return balance, run
 
 
 def _all_zero(x: Any) -> bool:
     """``np.all(np.asarray(x) == 0)``: no element is non-zero (NaN is non-zero either way)."""
-    a = np.asarray(x)
-    if a.size and a.flat[0] != 0:
-        return False
-    return not np.any(a)
-
-
-def _all_within(x: Any, tol: Any) -> bool:
-    """``np.all(np.abs(x) <= tol)``; for a number ``tol`` by two reductions."""
-    a = np.asarray(x)
-    if np.ndim(tol) or a.size == 0:
-        return bool(np.all(np.abs(a) <= tol))
-    return bool(-tol <= a.min() and a.max() <= tol)
-
-
-#: Samples per block of the checks below (their temporaries stay in the cache).
-_BLOCK = 1 << 15
-
-
-def _blocks(*arrays: Any) -> list[tuple[int, int]] | None:
-    """Block bounds over 1-D arrays of one length; None for anything else."""
-    shapes = {np.shape(a) for a in arrays}
-    if len(shapes) != 1 or len(shape := shapes.pop()) != 1:
-        return None
-    return [(s, min(shape[0], s + _BLOCK)) for s in range(0, shape[0], _BLOCK)]
-
-
-def _ends_at(distance: Any, path: Any) -> bool:
-    """``np.all(np.abs(distance - path) <= 1e-6 * np.maximum(path, 1e-9))``, in blocks."""
-    blocks = _blocks(distance, path)
-    if blocks is None:
-        return bool(np.all(np.abs(distance - path) <= 1e-6 * np.maximum(path, 1e-9)))
-    for s, e in blocks:
-        miss = np.subtract(distance[s:e], path[s:e])
-        np.abs(miss, out=miss)
-        limit = np.maximum(path[s:e], 1e-9)
-        np.multiply(limit, 1e-6, out=limit)
-        if not np.all(miss <= limit):
-            return False
-    return True
-
-
-def _allclose(a: Any, b: Any, rtol: float) -> bool:
-    """``np.allclose(a, b, rtol=rtol)``, in blocks: its test ``|a − b| <= atol + rtol |b|``
-    (atol 1e-8) with finite b decides the usual case; anything else goes to np.allclose."""
-    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    blocks = _blocks(x, y)
-    if blocks is None:
-        return bool(np.allclose(a, b, rtol=rtol))
-    with np.errstate(invalid="ignore"):
-        for s, e in blocks:
-            miss = np.subtract(x[s:e], y[s:e])
-            np.abs(miss, out=miss)
-            limit = np.abs(y[s:e])
-            np.multiply(limit, rtol, out=limit)
-            np.add(limit, 1e-8, out=limit)  # atol + rtol |b|
-            if not (np.all(miss <= limit) and np.all(np.isfinite(limit))):
-                return bool(np.allclose(a, b, rtol=rtol))
-    return True
+    return not np.any(np.asarray(x))
 
 
 def _mean_segment(seg: runout.PathSegment) -> runout.PathSegment:
@@ -724,146 +782,208 @@ ITEM_LABELS = (
     RunoutEnergyBalanceSpec,
     "Run-out work, speeds after the impact and the energy balance (§11–12)",
 )
-def run_runout_energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> AnalysisOutput:
-    # the same mass, energy and speed arrays go through several core functions here, and
-    # none is changed in place: each one's range is found once for all their input checks
-    with runout._same_arrays():
-        return _energy_balance(spec, case)
+class RunoutEnergyBalanceAdapter(Adapter):
+    def inputs(self, spec: RunoutEnergyBalanceSpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        x.read("model", spec.rotation_work_model)
+        x.read("tolerance", spec.tolerance, f"{p}.tolerance")
+        x.read("vehicles", len(spec.runouts))
+        for j, r in enumerate(spec.runouts):
+            q = f"{p}.runouts[{j}]"
+            veh = case.vehicle(r.vehicle, location=q)
+            # labels, for the results' keys and the errors' locations
+            x.read(f"{j}.name", r.vehicle)
+            x.read(f"{j}.where", q)
+            x.read(f"{j}.mass", veh.mass, f"vehicles.{r.vehicle}.mass")
+            for f in _VEHICLE_VALUES:
+                value = getattr(veh, f)
+                x.read(f"{j}.{f}", value, None if value is None else f"vehicles.{r.vehicle}.{f}")
+            for f in _RUNOUT_VALUES:
+                value = getattr(r, f)
+                x.read(f"{j}.{f}", value, None if value is None else f"{q}.{f}")
+            if r.velocity_after is not None:
+                for i in (0, 1):
+                    key = f"velocity_after[{i}]"
+                    x.read(f"{j}.{key}", r.velocity_after[i], f"{q}.{key}")
+            x.read(f"{j}.segments", len(r.segments))
+            for k, s in enumerate(r.segments):
+                qs = f"{q}.segments[{k}]"
+                for f in _SEGMENT_VALUES:
+                    value = getattr(s, f)
+                    x.read(f"{j}.{k}.{f}", value, None if value is None else f"{qs}.{f}")
+                if s.friction is not None:
+                    x.read(f"{j}.{k}.friction", s.friction, f"{qs}.friction")
+                else:  # a μ(v) table or preset: fixed (a table is refused as a distribution)
+                    x.read(f"{j}.{k}.friction", s.friction_model())
+                x.read(f"{j}.{k}.label", s.label)
+        return x
+
+    def compute(self, x: CoreInputs) -> RunoutBalance:
+        pairs = [_vehicle(x, j, x.model) for j in range(x.vehicles)]
+        items: dict[str, Any] = {run.name: bal for bal, run in pairs}
+        if all(
+            x[f"{j}.speed_before"] is not None and run.impact_energy is not None
+            for j, (_, run) in enumerate(pairs)
+        ):
+            e0: Any = 0
+            for j in range(x.vehicles):
+                gyration = _needs_gyration(
+                    x[f"{j}.yaw_rate_before"], _radius_of_gyration(x, j), x[f"{j}.where"]
+                )
+                e0 = e0 + runout._kinetic_total(
+                    x[f"{j}.mass"], x[f"{j}.speed_before"], x[f"{j}.yaw_rate_before"], gyration
+                )
+            c = runout.collision_energy_balance(
+                e0,
+                [run.impact_energy for _, run in pairs],
+                [bal.runout_energy for bal, _ in pairs],
+            )
+            items["collision"] = CollisionBalance(
+                **{f.name: getattr(c, f.name) for f in dataclasses.fields(c)}
+            )
+        return RunoutBalance(items, tuple(run for _, run in pairs))
+
+    def checks(
+        self, spec: RunoutEnergyBalanceSpec, case: Case, x: CoreInputs, res: RunoutBalance
+    ) -> tuple[Check, ...]:
+        checks: list[Check] = []
+        tol = x.tolerance
+        for run in res.runs:
+            bal = res[run.name]
+            path = bal.work.distance
+            # the vehicle leaves the path where it ends at a speed: nothing to compare
+            ends = (np.asarray(run.end_speed) > 0) | (
+                np.abs(run.round_trip - path) <= 1e-6 * np.maximum(path, 1e-9)
+            )
+            checks.append(
+                Check(
+                    f"{run.name}: forward run-out from the backward speed ends at the rest "
+                    "position",
+                    ends,  # per draw under Monte Carlo
+                    v(run.round_trip, "length"),
+                    v(path, "length"),
+                    "1e-6 relative",
+                )
+            )
+            if bal.reconciliation is not None:
+                rel = bal.reconciliation.relative_difference
+                checks.append(
+                    Check(
+                        f"{run.name}: run-out work agrees with the impact energy",
+                        np.abs(rel) <= tol,
+                        v(bal.runout_energy, "energy"),
+                        v(run.impact_energy, "energy"),
+                        f"{float(np.mean(tol)):.0%} relative",
+                        "relative to the impact energy; the paper's own §12 numbers differ by "
+                        "about 2 % (its car 1) and 1 % (its car 2)",
+                    )
+                )
+        collision = res.get("collision")
+        if collision is not None:
+            balance = collision.deformation_energy + collision.post_impact_energy
+            e0 = collision.initial_energy
+            checks.append(
+                Check(
+                    "initial energy = deformation + post-impact energy",
+                    np.abs(balance - e0) <= 1e-8 + 1e-12 * np.abs(e0),
+                    v(balance, "energy"),
+                    v(e0, "energy"),
+                    "1e-12 relative + 1e-8 J",
+                )
+            )
+        return tuple(checks)
+
+    def present(
+        self, spec: RunoutEnergyBalanceSpec, case: Case, x: CoreInputs, res: RunoutBalance
+    ) -> AnalysisOutput:
+        return _present_balance(spec, x, res, self.checks(spec, case, x, res))
 
 
-def _energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> AnalysisOutput:
-    where = f"analyses.{spec.name}.runouts"
+def _present_balance(
+    spec: RunoutEnergyBalanceSpec, x: CoreInputs, res: RunoutBalance, checks: tuple
+) -> AnalysisOutput:
     model = spec.rotation_work_model
-    results = [
-        _vehicle(r.vehicle, r, case, f"{where}[{j}]", model) for j, r in enumerate(spec.runouts)
-    ]
-    names = tuple(r.name for r in results)
+    runs = res.runs
+    bals = [res[run.name] for run in runs]
+    names = tuple(run.name for run in runs)
 
     item_rows = []
     for key, label in ITEM_LABELS:
-        values = [r.backward.work.items[key] for r in results]
-        if all(_all_zero(x) for x in values):
+        values = [b.work.items[key] for b in bals]
+        if all(_all_zero(w) for w in values):
             continue
-        item_rows.append((label, *(v(x, "energy") for x in values)))
-    item_rows.append(("total work", *(v(r.backward.work.total, "energy") for r in results)))
+        item_rows.append((label, *(v(w, "energy") for w in values)))
+    item_rows.append(("total work", *(v(b.work.total, "energy") for b in bals)))
     work_table = Table("Run-out work of the resistances (§12)", ("item", *names), tuple(item_rows))
 
     def cells(fn, kind):
-        return tuple(None if fn(r) is None else v(fn(r), kind) for r in results)
+        return tuple(
+            None if fn(b, r) is None else v(fn(b, r), kind)
+            for b, r in zip(bals, runs, strict=True)
+        )
 
     balance_rows = [
-        ("path length", *cells(lambda r: r.backward.work.distance, "length")),
-        ("duration of the run-out", *cells(lambda r: r.backward.time, "time")),
+        ("path length", *cells(lambda b, r: b.work.distance, "length")),
+        ("duration of the run-out", *cells(lambda b, r: r.time, "time")),
         (
             "energy just after the impact (impact analysis)",
-            *cells(lambda r: r.impact_energy, "energy"),
+            *cells(lambda b, r: r.impact_energy, "energy"),
         ),
-        ("energy used up on the run-out", *cells(lambda r: r.runout_energy, "energy")),
+        ("energy used up on the run-out", *cells(lambda b, r: b.runout_energy, "energy")),
         (
             "difference run-out − impact",
             *cells(
-                lambda r: None if r.reconciliation is None else r.reconciliation.difference,
+                lambda b, r: None if b.reconciliation is None else b.reconciliation.difference,
                 "energy",
             ),
         ),
         (
             "relative difference",
             *cells(
-                lambda r: (
-                    None if r.reconciliation is None else r.reconciliation.relative_difference
+                lambda b, r: (
+                    None if b.reconciliation is None else b.reconciliation.relative_difference
                 ),
                 "dimensionless",
             ),
         ),
         (
             "speed just after the impact from the run-out",
-            *cells(lambda r: r.speed_from_runout, "speed"),
+            *cells(lambda b, r: b.speed_from_runout, "speed"),
         ),
         (
             "speed just after the impact (impact analysis)",
-            *cells(lambda r: r.spec.impact_speed(), "speed"),
+            *cells(lambda b, r: r.impact_speed, "speed"),
         ),
         (
             "run-out distance the impact speed implies",
-            *cells(lambda r: r.predicted_distance, "length"),
+            *cells(lambda b, r: b.predicted_distance, "length"),
         ),
     ]
     balance_table = Table(
         "Energy balance per vehicle (§11–12)", ("quantity", *names), tuple(balance_rows)
     )
     tables = [work_table, balance_table]
-    compared = [r for r in results if r.other is not None]
+    compared = [(b, r) for b, r in zip(bals, runs, strict=True) if _other(b) is not None]
     if compared:
         tables.append(_model_table(model, compared))
 
-    checks: list[Check] = []
-    warnings: list[str] = [w for r in results for w in r.warnings]
-    tol = spec.tolerance
-    for r in results:
-        # the distance alone (runout_distance(...).distance without its itemised work)
-        fwd_distance = getattr(r.backward, "round_trip", None)
-        if fwd_distance is None:
-            fwd_distance = runout._forward_distance(
-                r.backward.initial_speed, r.work_mass, r.segments
-            )
-        path = r.backward.work.distance
-        # the vehicle leaves the path where it ends at a speed: nothing to compare
-        ends = bool(np.any(np.asarray(r.spec.end_speed) > 0)) or _ends_at(fwd_distance, path)
-        checks.append(
-            Check(
-                f"{r.name}: forward run-out from the backward speed ends at the rest position",
-                ends,
-                v(fwd_distance, "length"),
-                v(path, "length"),
-                "1e-6 relative",
-            )
-        )
-        if r.reconciliation is not None:
-            rel = r.reconciliation.relative_difference
-            checks.append(
-                Check(
-                    f"{r.name}: run-out work agrees with the impact energy",
-                    _all_within(rel, tol),
-                    v(r.runout_energy, "energy"),
-                    v(r.impact_energy, "energy"),
-                    f"{float(np.mean(tol)):.0%} relative",
-                    "relative to the impact energy; the paper's own §12 numbers differ by "
-                    "about 2 % (its car 1) and 1 % (its car 2)",
-                )
-            )
-        if r.spec.weight is not None:
-            ratio = np.asarray(r.work_mass / r.mass)
-            ratio = float(
-                np.mean(np.subtract(ratio, 1.0, out=ratio) if ratio.ndim else ratio - 1.0)
-            )
+    warnings: list[str] = []
+    for r, run in zip(spec.runouts, runs, strict=True):
+        warnings += _segment_warnings(run.name, r, run.paper_segments)
+    for j, run in enumerate(runs):
+        if x[f"{j}.weight"] is not None:
+            ratio = float(np.mean(np.asarray(run.work_mass / run.mass) - 1.0))
             if abs(ratio) > 1e-9:
                 # only a small mismatch reads as the paper's rounding of G to 1000 kp
                 why = " (as the paper rounds G to 1000 kp)" if abs(ratio) <= 0.025 else ""
                 warnings.append(
-                    f"{r.name}: the run-out uses a weight {ratio:+.1%} off mass·g{why}; the "
+                    f"{run.name}: the run-out uses a weight {ratio:+.1%} off mass·g{why}; the "
                     "energy balance inherits that difference"
                 )
 
-    collision = None
-    if all(r.spec.speed_before is not None and r.impact_energy is not None for r in results):
-        e0: Any = 0
-        for j, r in enumerate(results):
-            before = runout._kinetic_total(
-                r.mass,
-                r.spec.speed_before,
-                r.spec.yaw_rate_before,
-                _needs_gyration(r.spec.yaw_rate_before, r.gyration, f"{where}[{j}]"),
-            )
-            # sum(...): 0 + E_1 + E_2 ...; a kinetic energy is never −0, 0 + E_1 is E_1
-            if j == 0:
-                e0 = before
-            elif isinstance(e0, np.ndarray) and e0.ndim and e0.shape == np.shape(before):
-                e0 = np.add(e0, before, out=e0)
-            else:
-                e0 = e0 + before
-        collision = runout.collision_energy_balance(
-            e0, [r.impact_energy for r in results], [r.runout_energy for r in results]
-        )
+    collision = res.get("collision")
+    if collision is not None:
         tables.append(
             Table(
                 "Energy balance of the collision (§11)",
@@ -886,55 +1006,21 @@ def _energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> AnalysisOutput
                 ),
             )
         )
-        balance = collision.deformation_energy + collision.post_impact_energy
-        checks.append(
-            Check(
-                "initial energy = deformation + post-impact energy",
-                _allclose(balance, collision.initial_energy, rtol=1e-12),
-                v(balance, "energy"),
-                v(collision.initial_energy, "energy"),
-                "1e-12 relative + 1e-8 J",
-            )
-        )
-
-    result = {
-        r.name: {
-            "work": r.backward.work,
-            "speed_from_runout": r.speed_from_runout,
-            "runout_energy": r.runout_energy,
-            "reconciliation": r.reconciliation,
-            "predicted_distance": r.predicted_distance,
-            **({} if r.coupled is None else {"coupled_slide": r.coupled}),
-            **(
-                {}
-                if r.other is None
-                else {
-                    r.other.model: {
-                        "work": r.other.work,
-                        "speed_from_runout": r.other.speed_from_runout,
-                    }
-                }
-            ),
-        }
-        for r in results
-    }
-    if collision is not None:
-        result["collision"] = collision
 
     def draw_energy(units: str):
         from crashrecon.plots.runout import energy_balance
 
         return energy_balance(
-            names, [r.impact_energy for r in results], [r.backward.work for r in results], units
+            names, [r.impact_energy for r in runs], [b.work for b in bals], units
         )
 
     def draw_speed(units: str):
         from crashrecon.plots.runout import speed_distance
 
         curves = []
-        for r in results:
+        for r in runs:
             segs = [_mean_segment(s) for s in r.segments]
-            v0 = float(np.mean(r.backward.initial_speed))
+            v0 = float(np.mean(r.initial_speed))
             tr = runout.integrate_runout(v0, float(np.mean(r.work_mass)), segs)
             bounds = np.cumsum([float(s.length) for s in segs])[:-1]
             curves.append((r.name, tr, bounds))
@@ -944,9 +1030,9 @@ def _energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> AnalysisOutput
         name=spec.name,
         type=spec.type,
         title=spec.title or f"Run-out energy balance of {', '.join(names)}",
-        result=_Dict(result),
+        result=res,
         tables=tuple(tables),
-        checks=tuple(checks),
+        checks=checks,
         warnings=tuple(warnings),
         method=METHOD,
         assumptions=ASSUMPTIONS,
@@ -960,21 +1046,53 @@ def _energy_balance(spec: RunoutEnergyBalanceSpec, case: Case) -> AnalysisOutput
     )
 
 
+def _segment_warnings(
+    name: str, r: VehicleRunout, segs: tuple[runout.PathSegment, ...]
+) -> list[str]:
+    """A segment whose friction does no work; rolling inputs that locked wheels ignore."""
+    out = []
+    for j, (spec, seg) in enumerate(zip(r.segments, segs, strict=True)):
+        what = f"{name}: segment {j + 1}" + (f" ({spec.label})" if spec.label else "")
+        lam = np.asarray(seg.locked_fraction)
+        idle = (lam == 0) & (np.sin(seg.slip_angle) == 0) & (np.asarray(seg.rotation_arc) == 0)
+        given = spec.friction is None or np.any(np.asarray(spec.friction) > 0)
+        if given and np.any(idle):
+            out.append(
+                f"{what}: the friction does no work there (locked_fraction 0, slip_angle 0, "
+                "no yaw): only rolling resistance, grade, kerbs and drag slow the vehicle; "
+                "give locked_fraction 1 if the tyres slid, or the slip_angle"
+            )
+        rolling_inputs = spec.rolling_distance is not None or np.any(
+            np.asarray(spec.rolling_resistance) > 0
+        )
+        if "locked_fraction" not in spec.model_fields_set and rolling_inputs:
+            out.append(
+                f"{what}: locked_fraction not given, so 1 (every tyre sliding, as in "
+                "skid_to_stop): its rolling resistance and the split along and across the "
+                "wheels do no work; give locked_fraction: 0 for free-rolling wheels (§12)"
+            )
+    return out
+
+
 MODEL_NAMES = {
     "coupled": "coupled (3-DOF slide)",
     "additive_paper": "additive (paper §12)",
 }
 
 
-def _model_table(model: str, results: list[_VehicleResult]) -> Table:
+def _other(b: VehicleBalance) -> ModelRunout | None:
+    return b.coupled if b.coupled is not None else b.additive_paper
+
+
+def _model_table(model: str, compared: list[tuple[VehicleBalance, _Run]]) -> Table:
     """Rotation work and speed under both rotation work models, with the difference."""
     other = "additive_paper" if model == "coupled" else "coupled"
     rows: list[tuple] = []
 
     def pair(label: str, kind: str, chosen, alternative):
-        for r in results:
-            a, b = chosen(r), alternative(r)
-            coupled, additive = (a, b) if model == "coupled" else (b, a)
+        for b, r in compared:
+            a, c = chosen(b), alternative(_other(b))
+            coupled, additive = (a, c) if model == "coupled" else (c, a)
             rows.append(
                 (
                     f"{r.name}: {label}",
@@ -984,21 +1102,16 @@ def _model_table(model: str, results: list[_VehicleResult]) -> Table:
                 )
             )
 
-    pair(
-        "rotation work",
-        "energy",
-        lambda r: r.backward.work.rotation,
-        lambda r: r.other.work.rotation,
-    )
-    pair("total work", "energy", lambda r: r.backward.work.total, lambda r: r.other.work.total)
+    pair("rotation work", "energy", lambda b: b.work.rotation, lambda o: o.work.rotation)
+    pair("total work", "energy", lambda b: b.work.total, lambda o: o.work.total)
     pair(
         "speed just after the impact from the run-out",
         "speed",
-        lambda r: r.speed_from_runout,
-        lambda r: r.other.speed_from_runout,
+        lambda b: b.speed_from_runout,
+        lambda o: o.speed_from_runout,
     )
-    for r in results:
-        c = r.coupled
+    for b, r in compared:
+        c = b.coupled_slide
         rows.append(
             (
                 f"{r.name}: sliding distance of the yawing part (S | L + r̄|Δψ|)",
@@ -1016,7 +1129,8 @@ def _model_table(model: str, results: list[_VehicleResult]) -> Table:
 
 
 class _Dict(dict):
-    """Nested results (dicts of frozen Results) with a ``to_dict`` for the JSON writer."""
+    """Nested results (dicts of frozen Results) with a ``to_dict`` for the JSON writer
+    (``analyses/rail.py`` uses it)."""
 
     def to_dict(self) -> dict[str, Any]:
         from crashrecon.core._result import to_builtin
@@ -1093,51 +1207,83 @@ class SkidToStopSpec(AnalysisSpec):
         return self
 
 
-@register_analysis("skid_to_stop", SkidToStopSpec, "Speed at the start of skid marks (§11)")
-def run_skid_to_stop(spec: SkidToStopSpec, case: Case) -> AnalysisOutput:
-    if spec.drag_factor is not None:
-        f = spec.drag_factor
-    else:
-        f = runout.effective_drag_factor(
-            spec.friction, spec.rolling_resistance, spec.slip_angle, spec.locked_fraction
-        )
-    speed = runout.skid_speed(spec.distance, f, spec.grade, spec.end_speed)
-    back = runout.skid_distance(speed, f, spec.grade, spec.end_speed)
-    small = np.sqrt(spec.end_speed**2 + 2 * STANDARD_GRAVITY * spec.distance * (f + spec.grade))
-    table = Table(
-        "Skid to stop",
-        ("quantity", "value"),
-        (
-            ("skid length", v(spec.distance, "length")),
-            ("drag factor f", v(f)),
-            ("grade (rise over run)", v(spec.grade)),
-            ("speed where the marks end", v(spec.end_speed, "speed")),
-            ("speed at the start of the marks", v(speed, "speed")),
-            ("small-grade form sqrt(2 g s (f ± G))", v(small, "speed")),
-        ),
-    )
-    check = Check(
-        "skid distance from that speed reproduces the marks",
-        bool(np.allclose(back, spec.distance, rtol=1e-9, atol=1e-12)),
-        v(back, "length"),
-        v(spec.distance, "length"),
-        "1e-9 relative + 1e-12 m",
-    )
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or "Speed from skid marks",
-        result=_Dict({"speed": speed, "drag_factor": f}),
-        tables=(table,),
-        checks=(check,),
-        method="$$ v = sqrt(v_e² + 2 g s (f cos θ + sin θ)),  tan θ = grade\n"
-        "with the drag factor of a partly braked, sideslipping vehicle\n"
-        "$$ f = λ μ + (1 − λ)(μ |sin β| + μ_r |cos β|)",
-        assumptions=(
-            "Constant drag factor over the skid; the grade is rise over run along the marks.",
-        ),
-        references=REFERENCES,
-    )
+@dataclasses.dataclass(frozen=True)
+class SkidToStop(_ByName, Result):
+    """Speed at the start of the skid marks (m/s) and the drag factor used (over g)."""
 
+    field_kinds = MappingProxyType({"speed": "speed", "drag_factor": "dimensionless"})
+
+    speed: Any
+    drag_factor: Any
+
+
+@register_analysis("skid_to_stop", SkidToStopSpec, "Speed at the start of skid marks (§11)")
+class SkidToStopAdapter(Adapter):
+    def inputs(self, spec: SkidToStopSpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        drag = ("drag_factor",) if spec.drag_factor is not None else _DRAG_PARTS
+        for f in ("distance", *drag, "grade", "end_speed"):
+            x.read(f, getattr(spec, f), f"{p}.{f}")
+        return x
+
+    def compute(self, x: CoreInputs) -> SkidToStop:
+        if "drag_factor" in x:
+            f = x.drag_factor
+        else:
+            f = runout.effective_drag_factor(*(x[k] for k in _DRAG_PARTS))
+        return SkidToStop(runout.skid_speed(x.distance, f, x.grade, x.end_speed), f)
+
+    def checks(
+        self, spec: SkidToStopSpec, case: Case, x: CoreInputs, r: SkidToStop
+    ) -> tuple[Check, ...]:
+        back = runout.skid_distance(r.speed, r.drag_factor, x.grade, x.end_speed)
+        return (
+            Check(
+                "skid distance from that speed reproduces the marks",
+                np.abs(back - x.distance) <= 1e-12 + 1e-9 * np.abs(x.distance),  # per draw
+                v(back, "length"),
+                v(x.distance, "length"),
+                "1e-9 relative + 1e-12 m",
+            ),
+        )
+
+    def present(
+        self, spec: SkidToStopSpec, case: Case, x: CoreInputs, r: SkidToStop
+    ) -> AnalysisOutput:
+        f = r.drag_factor
+        small = np.sqrt(x.end_speed**2 + 2 * STANDARD_GRAVITY * x.distance * (f + x.grade))
+        table = Table(
+            "Skid to stop",
+            ("quantity", "value"),
+            (
+                ("skid length", v(x.distance, "length")),
+                ("drag factor f", v(f)),
+                ("grade (rise over run)", v(x.grade)),
+                ("speed where the marks end", v(x.end_speed, "speed")),
+                ("speed at the start of the marks", v(r.speed, "speed")),
+                ("small-grade form sqrt(2 g s (f ± G))", v(small, "speed")),
+            ),
+        )
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or "Speed from skid marks",
+            result=r,
+            tables=(table,),
+            checks=self.checks(spec, case, x, r),
+            method="$$ v = sqrt(v_e² + 2 g s (f cos θ + sin θ)),  tan θ = grade\n"
+            "with the drag factor of a partly braked, sideslipping vehicle\n"
+            "$$ f = λ μ + (1 − λ)(μ |sin β| + μ_r |cos β|)",
+            assumptions=(
+                "Constant drag factor over the skid; the grade is rise over run along the marks.",
+            ),
+            references=REFERENCES,
+        )
+
+
+#: The inputs of the drag factor of a partly braked, sideslipping vehicle, in the order
+#: of :func:`~crashrecon.core.runout.effective_drag_factor`.
+_DRAG_PARTS = ("friction", "rolling_resistance", "slip_angle", "locked_fraction")
 
 __all__ = ["RunoutEnergyBalanceSpec", "SkidToStopSpec"]
