@@ -12,15 +12,19 @@ Three types:
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
-from crashrecon.analyses._common import v
+from crashrecon.adapter import Adapter, CoreInputs
+from crashrecon.analyses._common import read_yaw_inertia, v, yaw_inertia
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import crush
+from crashrecon.core._result import Result
 from crashrecon.errors import CaseFileError, CrashReconError, InputError, excerpt
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table
 
@@ -182,45 +186,99 @@ class CrushDamage(StrictModel):
             )
         return self
 
-    def has_moment_arm(self) -> bool:
-        """True where this damage gives CRASH3's moment arm (directly or from the PDOF)."""
-        return self.moment_arm is not None or self.pdof is not None
-
-    def centroid(self) -> tuple[Any, Any, crush.DamageCentroid]:
-        """Damage centroid ``(x, y)`` in the body frame (x forward, y left), m, and its parts."""
-        cen = crush.damage_centroid(self.profile(), self.damage_width)
-        inward = self.face_distance - cen.depth  # from the c.g. to the centroid, along the normal
-        lateral = self.damage_offset - cen.along_width  # C1 → CN runs along −y (or −x)
-        if self.damaged_face == "front":
-            return inward, lateral, cen
-        if self.damaged_face == "rear":
-            return -inward, lateral, cen
-        if self.damaged_face == "left":
-            return lateral, inward, cen
-        return lateral, -inward, cen
-
-    def arm(self) -> Any:
-        """Moment arm h, m (given, or from the PDOF through the damage centroid)."""
-        if self.moment_arm is not None:
-            return self.moment_arm
-        x, y, _ = self.centroid()
-        return crush.moment_arm(self.pdof, x, y)
+    def values(self) -> dict[str, Any]:
+        """The damage's values (SI) by field, as :func:`read_damage` reads them."""
+        return {f: getattr(self, f) for f in ("crush_profile", *_DAMAGE_VALUES, "damaged_face")}
 
     def profile(self) -> np.ndarray:
         """Crush depths on the last axis (leading axes: Monte-Carlo draws)."""
-        return np.stack(
-            np.broadcast_arrays(*(np.asarray(c, float) for c in self.crush_profile)), -1
-        )
+        return _profile(self.values())
 
-    def energy(self) -> crush.CrushEnergy:
-        return crush.crush_energy(
-            self.profile(),
-            self.damage_width,
-            self.stiffness_a,
-            self.stiffness_b,
-            force_angle=self.force_angle,
-            stiffness_g=self.stiffness_g,
-        )
+
+#: The values of a damage besides its crush depths and its face (a label).
+_DAMAGE_VALUES = (
+    "damage_width",
+    "stiffness_a",
+    "stiffness_b",
+    "force_angle",
+    "stiffness_g",
+    "pdof",
+    "face_distance",
+    "damage_offset",
+    "moment_arm",
+)
+
+
+def read_damage(x: CoreInputs, key: str, damage: CrushDamage, path: str) -> None:
+    """Step (a) for a damage: its values under ``key…`` with their paths (``path.…``)."""
+    x.read(f"{key}points", len(damage.crush_profile))
+    for i, c in enumerate(damage.crush_profile):
+        x.read(f"{key}crush_profile[{i}]", c, f"{path}.crush_profile[{i}]")
+    for f in _DAMAGE_VALUES:
+        value = getattr(damage, f)
+        x.read(f"{key}{f}", value, None if value is None else f"{path}.{f}")
+    x.read(f"{key}damaged_face", damage.damaged_face)
+
+
+def damage_values(x: CoreInputs, key: str) -> dict[str, Any]:
+    """The values of a damage that :func:`read_damage` read (drawn arrays or floats)."""
+    return {
+        "crush_profile": [x[f"{key}crush_profile[{i}]"] for i in range(x[f"{key}points"])],
+        **{f: x[f"{key}{f}"] for f in (*_DAMAGE_VALUES, "damaged_face")},
+    }
+
+
+def _profile(d: dict[str, Any]) -> np.ndarray:
+    return np.stack(np.broadcast_arrays(*(np.asarray(c, float) for c in d["crush_profile"])), -1)
+
+
+def _has_moment_arm(d: dict[str, Any]) -> bool:
+    """True where a damage gives CRASH3's moment arm (directly or from the PDOF)."""
+    return d["moment_arm"] is not None or d["pdof"] is not None
+
+
+def _centroid(d: dict[str, Any]) -> tuple[Any, Any, crush.DamageCentroid]:
+    """Damage centroid ``(x, y)`` in the body frame (x forward, y left), m, and its parts."""
+    cen = crush.damage_centroid(_profile(d), d["damage_width"])
+    inward = d["face_distance"] - cen.depth  # from the c.g. to the centroid, along the normal
+    lateral = d["damage_offset"] - cen.along_width  # C1 → CN runs along −y (or −x)
+    face = d["damaged_face"]
+    if face == "front":
+        return inward, lateral, cen
+    if face == "rear":
+        return -inward, lateral, cen
+    if face == "left":
+        return lateral, inward, cen
+    return lateral, -inward, cen
+
+
+def _arm(d: dict[str, Any]) -> Any:
+    """Moment arm h, m (given, or from the PDOF through the damage centroid)."""
+    if d["moment_arm"] is not None:
+        return d["moment_arm"]
+    x, y, _ = _centroid(d)
+    return crush.moment_arm(d["pdof"], x, y)
+
+
+def _energy(d: dict[str, Any]) -> crush.CrushEnergy:
+    return crush.crush_energy(
+        _profile(d),
+        d["damage_width"],
+        d["stiffness_a"],
+        d["stiffness_b"],
+        force_angle=d["force_angle"],
+        stiffness_g=d["stiffness_g"],
+    )
+
+
+class _ByName:
+    """``result["field"]``: a result's fields read by name as well (as the dicts they
+    replace were read)."""
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in {f.name for f in dataclasses.fields(self)}:
+            raise KeyError(name)
+        return getattr(self, name)
 
 
 def _implied(damage: CrushDamage | None, prefix: str) -> tuple[tuple[str, str, float], ...]:
@@ -273,13 +331,13 @@ def _source_cells(spec) -> tuple[tuple, ...]:
     return (("stiffness A, B from", cells[0], None if spec.wall else cells[1]),)
 
 
-def _simpson_check(damage: CrushDamage, r: crush.CrushEnergy) -> Check:
+def _simpson_check(d: dict[str, Any], r: crush.CrushEnergy) -> Check:
     """Closed form against Simpson's rule on each segment (exact for the quadratic integrand)."""
-    c = damage.profile()
-    a, b = np.asarray(damage.stiffness_a), np.asarray(damage.stiffness_b)
+    c = _profile(d)
+    a, b = np.asarray(d["stiffness_a"]), np.asarray(d["stiffness_b"])
     g = np.asarray(r.stiffness_g)
     n = c.shape[-1]
-    h = np.asarray(damage.damage_width) / (n - 1)
+    h = np.asarray(d["damage_width"]) / (n - 1)
 
     def q(x):
         return a[..., None] * x + 0.5 * b[..., None] * x**2 + g[..., None]
@@ -289,7 +347,7 @@ def _simpson_check(damage: CrushDamage, r: crush.CrushEnergy) -> Check:
     direct = simpson * r.correction_factor
     return Check(
         "closed form equals the integral of A·C + B·C²/2 + G over the profile",
-        bool(np.allclose(r.energy, direct, rtol=1e-9, atol=0.0)),
+        np.isclose(r.energy, direct, rtol=1e-9, atol=0.0),  # per draw under Monte Carlo
         v(r.energy, "energy"),
         v(direct, "energy"),
         "1e-9 relative",
@@ -330,48 +388,74 @@ class CrushEnergySpec(CrushDamage, AnalysisSpec):
         return _implied(self, "")
 
 
+@dataclasses.dataclass(frozen=True)
+class CrushEnergyResult(_ByName, Result):
+    """Crush energy of one damage profile and its energy-equivalent speed (m/s)."""
+
+    field_kinds = MappingProxyType({"energy_equivalent_speed": "speed"})
+
+    crush_energy: crush.CrushEnergy
+    energy_equivalent_speed: Any
+
+
 @register_analysis("crush_energy", CrushEnergySpec, "Crush energy and EES from a crush profile")
-def run_crush_energy(spec: CrushEnergySpec, case: Case) -> AnalysisOutput:
-    mass = case.vehicle(spec.vehicle).mass
-    r = spec.energy()
-    ees = crush.energy_equivalent_speed(r.energy, mass)
-    notes = _stiffness_notes(((spec.vehicle, spec),))
-    table = Table(
-        f"Crush energy of {spec.vehicle} ({r.n_points}-point profile)",
-        ("quantity", "value"),
-        _energy_rows("", r, ees, spec),
-    )
-    back = 0.5 * mass * ees**2
-    checks = (
-        _simpson_check(spec, r),
-        Check(
-            "kinetic energy at the EES equals the crush energy",
-            bool(np.allclose(back, r.energy, rtol=1e-12, atol=0.0)),
-            v(back, "energy"),
-            v(r.energy, "energy"),
-            "1e-12 relative",
-        ),
-    )
-    figures = (
-        FigureSpec(
-            "crush-profile",
-            "Crush profile across the damage width",
-            lambda units: _plot_profile(((spec.vehicle, spec),), units),
-        ),
-    )
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or f"Crush energy of {spec.vehicle}",
-        result={"crush_energy": r, "energy_equivalent_speed": ees},
-        tables=(table,),
-        checks=checks,
-        warnings=_warnings(r) + notes[1],
-        method=METHOD,
-        assumptions=ASSUMPTIONS,
-        references=REFERENCES + notes[0],
-        figures=figures,
-    )
+class CrushEnergyAdapter(Adapter):
+    def inputs(self, spec: CrushEnergySpec, case: Case) -> CoreInputs:
+        x = CoreInputs()
+        x.read("mass", case.vehicle(spec.vehicle).mass, f"vehicles.{spec.vehicle}.mass")
+        read_damage(x, "", spec, f"analyses.{spec.name}")
+        return x
+
+    def compute(self, x: CoreInputs) -> CrushEnergyResult:
+        r = _energy(damage_values(x, ""))
+        return CrushEnergyResult(r, crush.energy_equivalent_speed(r.energy, x.mass))
+
+    def checks(
+        self, spec: CrushEnergySpec, case: Case, x: CoreInputs, res: CrushEnergyResult
+    ) -> tuple[Check, ...]:
+        r, ees = res.crush_energy, res.energy_equivalent_speed
+        back = 0.5 * x.mass * ees**2
+        return (
+            _simpson_check(damage_values(x, ""), r),
+            Check(
+                "kinetic energy at the EES equals the crush energy",
+                np.isclose(back, r.energy, rtol=1e-12, atol=0.0),  # per draw under Monte Carlo
+                v(back, "energy"),
+                v(r.energy, "energy"),
+                "1e-12 relative",
+            ),
+        )
+
+    def present(
+        self, spec: CrushEnergySpec, case: Case, x: CoreInputs, res: CrushEnergyResult
+    ) -> AnalysisOutput:
+        r, ees = res.crush_energy, res.energy_equivalent_speed
+        notes = _stiffness_notes(((spec.vehicle, spec),))
+        table = Table(
+            f"Crush energy of {spec.vehicle} ({r.n_points}-point profile)",
+            ("quantity", "value"),
+            _energy_rows("", r, ees, spec),
+        )
+        figures = (
+            FigureSpec(
+                "crush-profile",
+                "Crush profile across the damage width",
+                lambda units: _plot_profile(((spec.vehicle, spec),), units),
+            ),
+        )
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or f"Crush energy of {spec.vehicle}",
+            result=res,
+            tables=(table,),
+            checks=self.checks(spec, case, x, res),
+            warnings=_warnings(r) + notes[1],
+            method=METHOD,
+            assumptions=ASSUMPTIONS,
+            references=REFERENCES + notes[0],
+            figures=figures,
+        )
 
 
 def _warnings(r: crush.CrushEnergy) -> tuple[str, ...]:
@@ -433,27 +517,24 @@ class CrushDeltaVSpec(AnalysisSpec):
         return self
 
 
-def _effective_mass(
-    case: Case, name: str, damage: CrushDamage, where: str
-) -> tuple[Any, Any, Any] | None:
-    """``(γ, h, k_z)`` of one vehicle, or ``None`` where its damage gives no moment arm."""
-    if not damage.has_moment_arm():
+def _effective_mass(x: CoreInputs, i: int) -> tuple[Any, Any, Any] | None:
+    """``(γ, h, k_z)`` of vehicle ``i``, or ``None`` where its damage gives no moment arm."""
+    d = damage_values(x, f"d{i}.")
+    if not _has_moment_arm(d):
         return None
-    veh = case.vehicle(name)
-    k_z = np.sqrt(veh.yaw_inertia_si(location=f"vehicles.{name}") / veh.mass)
-    h = damage.arm()
+    k_z = np.sqrt(yaw_inertia(x, i) / x[f"m{i}"])
+    h = _arm(d)
     try:
         gamma = crush.effective_mass_ratio(k_z, h)
     except InputError as exc:
-        raise CaseFileError(str(exc), location=f"{where}.moment_arm") from None
+        raise CaseFileError(str(exc), location=f"{x[f'where{i}']}.moment_arm") from None
     return gamma, h, k_z
 
 
 def _effective_rows(
-    label_1: str, label_2: str, spec: CrushDeltaVSpec, eff: list[Any]
+    label_1: str, label_2: str, x: CoreInputs, damages: tuple, eff: list[Any]
 ) -> tuple[tuple, ...]:
     """Per-vehicle rows of the effective-mass correction (None cells where not applied)."""
-    damages = (spec.damage_1, spec.damage_2)
 
     def cells(get, kind="dimensionless"):
         out = []
@@ -464,18 +545,21 @@ def _effective_rows(
 
     def centroid(i, part):
         d = damages[i]
-        if d is None or d.moment_arm is not None or d.pdof is None:
+        if d is None or d["moment_arm"] is not None or d["pdof"] is None:
             return None
-        x, y, cen = d.centroid()
-        lateral = y if d.damaged_face in ("front", "rear") else x
+        x, y, cen = _centroid(d)
+        lateral = y if d["damaged_face"] in ("front", "rear") else x
         return {"offset": lateral, "depth": cen.depth}[part]
 
     rows = []
-    if any(d is not None and d.pdof is not None and d.moment_arm is None for d in damages):
+    if any(d is not None and d["pdof"] is not None and d["moment_arm"] is None for d in damages):
         rows.append(
             (
                 "PDOF (clockwise from the front)",
-                *(None if d is None or d.pdof is None else v(d.pdof, "angle") for d in damages),
+                *(
+                    None if d is None or d["pdof"] is None else v(d["pdof"], "angle")
+                    for d in damages
+                ),
             )
         )
         rows.append(
@@ -505,33 +589,106 @@ def _effective_rows(
     return tuple(rows)
 
 
+@dataclasses.dataclass(frozen=True)
+class CrushDeltaVResult(_ByName, Result):
+    """Closing speed and ΔV from the crush energies, with each damage's crush energy
+    (``crush_energy_2`` None against a wall)."""
+
+    delta_v: crush.CrushDeltaV
+    crush_energy_1: crush.CrushEnergy
+    crush_energy_2: crush.CrushEnergy | None
+
+
 @register_analysis(
     "crush_delta_v", CrushDeltaVSpec, "Closing speed and ΔV from both crush energies (CRASH3)"
 )
-def run_crush_delta_v(spec: CrushDeltaVSpec, case: Case) -> AnalysisOutput:
-    m1 = case.vehicle(spec.vehicle_1).mass
-    m2 = math.inf if spec.wall else case.vehicle(spec.vehicle_2).mass
+class CrushDeltaVAdapter(Adapter):
+    def inputs(self, spec: CrushDeltaVSpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        x.read("wall", spec.wall)
+        x.read("m1", case.vehicle(spec.vehicle_1).mass, f"vehicles.{spec.vehicle_1}.mass")
+        pairs = [(1, spec.vehicle_1, spec.damage_1)]
+        if spec.wall:
+            x.read("m2", math.inf)
+        else:
+            x.read("m2", case.vehicle(spec.vehicle_2).mass, f"vehicles.{spec.vehicle_2}.mass")
+            pairs.append((2, str(spec.vehicle_2), spec.damage_2))
+        for i, name, damage in pairs:
+            read_damage(x, f"d{i}.", damage, f"{p}.damage_{i}")
+            x.read(f"where{i}", f"{spec.name}.damage_{i}")  # the location of its errors
+            if _has_moment_arm(damage.values()):
+                read_yaw_inertia(x, i, case.vehicle(name), name)
+        x.read("restitution", spec.restitution, f"{p}.restitution")
+        return x
+
+    def compute(self, x: CoreInputs) -> CrushDeltaVResult:
+        e1 = _energy(damage_values(x, "d1."))
+        e2 = None if x.wall else _energy(damage_values(x, "d2."))
+        eff = [_effective_mass(x, 1), None if x.wall else _effective_mass(x, 2)]
+        r = crush.delta_v_from_crush_energy_effective(
+            e1.energy,
+            0.0 if e2 is None else e2.energy,
+            x.m1,
+            x.m2,
+            x.restitution,
+            effective_mass_ratio1=1.0 if eff[0] is None else eff[0][0],
+            effective_mass_ratio2=1.0 if eff[1] is None else eff[1][0],
+        )
+        return CrushDeltaVResult(r, e1, e2)
+
+    def checks(
+        self, spec: CrushDeltaVSpec, case: Case, x: CoreInputs, res: CrushDeltaVResult
+    ) -> tuple[Check, ...]:
+        r, e1, e2 = res.delta_v, res.crush_energy_1, res.crush_energy_2
+        energy_2 = 0.0 if e2 is None else e2.energy
+        k = np.asarray(x.restitution, dtype=float)
+        m1e, m2e = r.effective_mass1, r.effective_mass2
+        mu = m1e if x.wall else m1e * m2e / (m1e + m2e)
+        dissipated = 0.5 * (1.0 - k**2) * mu * r.closing_speed**2
+        corrected = _has_moment_arm(damage_values(x, "d1.")) or (
+            not x.wall and _has_moment_arm(damage_values(x, "d2."))
+        )
+        checks = [
+            Check(
+                "energy dissipated at the closing speed equals the crush energies"
+                + (" (effective masses)" if corrected else ""),
+                # per draw under Monte Carlo
+                np.isclose(dissipated, e1.energy + energy_2, rtol=1e-12, atol=0.0),
+                v(dissipated, "energy"),
+                v(e1.energy + energy_2, "energy"),
+                "1e-12 relative",
+            )
+        ]
+        if not x.wall:
+            checks.append(
+                Check(
+                    "momentum: m1·|ΔV1| = m2·|ΔV2|",
+                    np.isclose(x.m1 * r.delta_v1, x.m2 * r.delta_v2, rtol=1e-12, atol=0.0),
+                    v(x.m1 * r.delta_v1, "impulse"),
+                    v(x.m2 * r.delta_v2, "impulse"),
+                    "1e-12 relative",
+                )
+            )
+        return tuple(checks)
+
+    def present(
+        self, spec: CrushDeltaVSpec, case: Case, x: CoreInputs, res: CrushDeltaVResult
+    ) -> AnalysisOutput:
+        return _present_delta_v(spec, x, res, self.checks(spec, case, x, res))
+
+
+def _present_delta_v(
+    spec: CrushDeltaVSpec, x: CoreInputs, res: CrushDeltaVResult, checks: tuple
+) -> AnalysisOutput:
+    r, e1, e2 = res.delta_v, res.crush_energy_1, res.crush_energy_2
+    m1, m2 = x.m1, x.m2
     label_2 = "wall" if spec.wall else str(spec.vehicle_2)
-    e1 = spec.damage_1.energy()
-    e2 = None if spec.wall else spec.damage_2.energy()
     energy_2 = 0.0 if e2 is None else e2.energy
-    eff = [
-        _effective_mass(case, spec.vehicle_1, spec.damage_1, f"{spec.name}.damage_1"),
-        None
-        if spec.wall or spec.damage_2 is None
-        else _effective_mass(case, str(spec.vehicle_2), spec.damage_2, f"{spec.name}.damage_2"),
-    ]
-    corrected = any(x is not None for x in eff)
-    r = crush.delta_v_from_crush_energy_effective(
-        e1.energy,
-        energy_2,
-        m1,
-        m2,
-        spec.restitution,
-        effective_mass_ratio1=1.0 if eff[0] is None else eff[0][0],
-        effective_mass_ratio2=1.0 if eff[1] is None else eff[1][0],
-    )
-    k = np.asarray(spec.restitution, dtype=float)
+    values = (damage_values(x, "d1."), None if spec.wall else damage_values(x, "d2."))
+    eff = [_effective_mass(x, 1), None if spec.wall else _effective_mass(x, 2)]
+    corrected = any(e is not None for e in eff)
+    k = np.asarray(x.restitution, dtype=float)
     impact_rows: list[tuple] = [
         ("total crush energy", v(e1.energy + energy_2, "energy")),
         ("restitution k", v(k)),
@@ -587,31 +744,8 @@ def run_crush_delta_v(spec: CrushDeltaVSpec, case: Case) -> AnalysisOutput:
             Table(
                 "Effective mass (CRASH3)",
                 ("quantity", spec.vehicle_1, label_2),
-                _effective_rows(spec.vehicle_1, label_2, spec, eff),
+                _effective_rows(spec.vehicle_1, label_2, x, values, eff),
             ),
-        )
-    m1e, m2e = r.effective_mass1, r.effective_mass2
-    mu = m1e if spec.wall else m1e * m2e / (m1e + m2e)
-    dissipated = 0.5 * (1.0 - k**2) * mu * r.closing_speed**2
-    checks = [
-        Check(
-            "energy dissipated at the closing speed equals the crush energies"
-            + (" (effective masses)" if corrected else ""),
-            bool(np.allclose(dissipated, e1.energy + energy_2, rtol=1e-12, atol=0.0)),
-            v(dissipated, "energy"),
-            v(e1.energy + energy_2, "energy"),
-            "1e-12 relative",
-        )
-    ]
-    if not spec.wall:
-        checks.append(
-            Check(
-                "momentum: m1·|ΔV1| = m2·|ΔV2|",
-                bool(np.allclose(m1 * r.delta_v1, m2 * r.delta_v2, rtol=1e-12, atol=0.0)),
-                v(m1 * r.delta_v1, "impulse"),
-                v(m2 * r.delta_v2, "impulse"),
-                "1e-12 relative",
-            )
         )
     damages = [(spec.vehicle_1, spec.damage_1)]
     if not spec.wall:
@@ -627,9 +761,9 @@ def run_crush_delta_v(spec: CrushDeltaVSpec, case: Case) -> AnalysisOutput:
         name=spec.name,
         type=spec.type,
         title=spec.title or f"ΔV from crush: {spec.vehicle_1} and {label_2}",
-        result={"delta_v": r, "crush_energy_1": e1, "crush_energy_2": e2},
+        result=res,
         tables=tuple(tables),
-        checks=tuple(checks),
+        checks=checks,
         warnings=warnings,
         method=METHOD
         + "\nClosing speed and ΔV from the summed energy (collinear impact with restitution):\n"
@@ -744,14 +878,6 @@ class BarrierTestSpec(StrictModel):
             raise ValueError("crush_profile needs at least 2 crush depths")
         return self
 
-    def mean_crush(self):
-        if self.average_crush is not None:
-            return np.asarray(self.average_crush, dtype=float)
-        prof = np.stack(
-            np.broadcast_arrays(*(np.asarray(c, float) for c in self.crush_profile)), -1
-        )
-        return crush.average_crush(prof)
-
 
 class StiffnessFitSpec(AnalysisSpec):
     """A, B, G from a series of rigid-barrier tests (Campbell's crash plot)."""
@@ -777,24 +903,130 @@ class StiffnessFitSpec(AnalysisSpec):
         return self
 
 
+def _column(values: list[Any]) -> np.ndarray:
+    """Per-test values on the last axis (leading axes: Monte-Carlo draws)."""
+    return np.stack(np.broadcast_arrays(*(np.asarray(x, float) for x in values)), -1)
+
+
+_TEST_VALUES = ("mass", "speed", "damage_width", "average_crush", "restitution")
+
+
+@dataclasses.dataclass(frozen=True)
+class StiffnessCoefficients(crush.StiffnessCoefficients):
+    """:class:`~crashrecon.core.crush.StiffnessCoefficients` with its fields' kinds declared."""
+
+    field_kinds = MappingProxyType(
+        {
+            "stiffness_a": "force_per_width",
+            "stiffness_b": "stiffness_per_width",
+            "stiffness_g": "force",
+            "no_damage_speed": "speed",
+            "crush_slope": "angular_frequency",
+            "mass": "mass",
+            "damage_width": "length",
+        }
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class StiffnessFit(crush.StiffnessFit):
+    """:class:`~crashrecon.core.crush.StiffnessFit` with the kinds its tables showed declared."""
+
+    field_kinds = MappingProxyType(
+        {**crush.StiffnessFit.field_kinds, "r_squared": "dimensionless"}
+    )
+
+    @classmethod
+    def of(cls, fit: crush.StiffnessFit) -> StiffnessFit:
+        fields = {f.name: getattr(fit, f.name) for f in dataclasses.fields(fit)}
+        c = fit.coefficients
+        coefficients = StiffnessCoefficients(
+            **{f.name: getattr(c, f.name) for f in dataclasses.fields(c)}
+        )
+        return cls(**{**fields, "coefficients": coefficients})
+
+
 @register_analysis(
     "crush_stiffness_fit",
     StiffnessFitSpec,
     "Campbell A, B, G from rigid-barrier tests (crash plot)",
 )
-def run_stiffness_fit(spec: StiffnessFitSpec, case: Case) -> AnalysisOutput:
-    def col(values):
-        return np.stack(np.broadcast_arrays(*(np.asarray(x, float) for x in values)), -1)
+class StiffnessFitAdapter(Adapter):
+    def inputs(self, spec: StiffnessFitSpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        x.read("tests", len(spec.tests))
+        for i, t in enumerate(spec.tests):
+            q = f"{p}.tests[{i}]"
+            for f in _TEST_VALUES:
+                value = getattr(t, f)
+                x.read(f"{i}.{f}", value, None if value is None else f"{q}.{f}")
+            profile = t.crush_profile or ()
+            x.read(f"{i}.points", len(profile))
+            for k, c in enumerate(profile):
+                x.read(f"{i}.crush_profile[{k}]", c, f"{q}.crush_profile[{k}]")
+        value = spec.no_damage_speed
+        x.read("no_damage_speed", value, None if value is None else f"{p}.no_damage_speed")
+        return x
 
+    def compute(self, x: CoreInputs) -> StiffnessFit:
+        tests = range(x.tests)
+
+        def mean_crush(i: int) -> Any:
+            if x[f"{i}.average_crush"] is not None:
+                return np.asarray(x[f"{i}.average_crush"], dtype=float)
+            return crush.average_crush(
+                _column([x[f"{i}.crush_profile[{k}]"] for k in range(x[f"{i}.points"])])
+            )
+
+        fit = crush.fit_stiffness(
+            _column([x[f"{i}.mass"] for i in tests]),
+            _column([x[f"{i}.speed"] for i in tests]),
+            _column([mean_crush(i) for i in tests]),
+            _column([x[f"{i}.damage_width"] for i in tests]),
+            no_damage_speed=x.no_damage_speed,
+            restitution=_column([x[f"{i}.restitution"] for i in tests]),
+        )
+        return StiffnessFit.of(fit)
+
+    def checks(
+        self, spec: StiffnessFitSpec, case: Case, x: CoreInputs, fit: crush.StiffnessFit
+    ) -> tuple[Check, ...]:
+        c = fit.coefficients
+        # Uniform crush at the mean of the series: E = m (b0 + b1 C)²/2 by construction.
+        c_mid = np.mean(fit.average_crush, axis=-1)
+        e_mid = crush.crush_energy(
+            np.stack([c_mid, c_mid], -1), c.damage_width, c.stiffness_a, c.stiffness_b
+        ).energy
+        line = fit.no_damage_speed + fit.crush_slope * c_mid
+        ees = crush.energy_equivalent_speed(e_mid, c.mass)
+        return (
+            Check(
+                "coefficients reproduce the line: EES of a uniform crush = b0 + b1·C",
+                np.isclose(ees, line, rtol=1e-12, atol=0.0),  # per draw under Monte Carlo
+                v(ees, "speed"),
+                v(line, "speed"),
+                "1e-12 relative",
+                "at the series' mean crush, reference mass and width",
+            ),
+            Check(
+                "fit quality r²",
+                None,
+                v(fit.r_squared),
+                None,
+                "",
+                "informative; below ~0.9 the series hardly follows Campbell's model",
+            ),
+        )
+
+    def present(
+        self, spec: StiffnessFitSpec, case: Case, x: CoreInputs, fit: crush.StiffnessFit
+    ) -> AnalysisOutput:
+        return _present_fit(spec, fit, self.checks(spec, case, x, fit))
+
+
+def _present_fit(spec: StiffnessFitSpec, fit: crush.StiffnessFit, checks: tuple) -> AnalysisOutput:
     tests = spec.tests
-    fit = crush.fit_stiffness(
-        col([t.mass for t in tests]),
-        col([t.speed for t in tests]),
-        col([t.mean_crush() for t in tests]),
-        col([t.damage_width for t in tests]),
-        no_damage_speed=spec.no_damage_speed,
-        restitution=col([t.restitution for t in tests]),
-    )
     c = fit.coefficients
     names = [t.test or f"test {i + 1}" for i, t in enumerate(tests)]
     fixed_b0 = spec.no_damage_speed is not None
@@ -846,31 +1078,6 @@ def run_stiffness_fit(spec: StiffnessFitSpec, case: Case) -> AnalysisOutput:
             ("residual standard deviation", spread(fit.residual_std, "speed")),
         ),
         note="b1 in 1/s (speed per crush); 1 mph/in = 17.6 1/s",
-    )
-    # Uniform crush at the mean of the series: E = m (b0 + b1 C)²/2 by construction.
-    c_mid = np.mean(fit.average_crush, axis=-1)
-    e_mid = crush.crush_energy(
-        np.stack([c_mid, c_mid], -1), c.damage_width, c.stiffness_a, c.stiffness_b
-    ).energy
-    line = fit.no_damage_speed + fit.crush_slope * c_mid
-    ees = crush.energy_equivalent_speed(e_mid, c.mass)
-    checks = (
-        Check(
-            "coefficients reproduce the line: EES of a uniform crush = b0 + b1·C",
-            bool(np.allclose(ees, line, rtol=1e-12, atol=0.0)),
-            v(ees, "speed"),
-            v(line, "speed"),
-            "1e-12 relative",
-            "at the series' mean crush, reference mass and width",
-        ),
-        Check(
-            "fit quality r²",
-            None,
-            v(fit.r_squared),
-            None,
-            "",
-            "informative; below ~0.9 the series hardly follows Campbell's model",
-        ),
     )
     warnings = []
     if fit.degrees_of_freedom == 0:
