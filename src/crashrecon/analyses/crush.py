@@ -913,7 +913,8 @@ _TEST_VALUES = ("mass", "speed", "damage_width", "average_crush", "restitution")
 
 @dataclasses.dataclass(frozen=True)
 class StiffnessCoefficients(crush.StiffnessCoefficients):
-    """:class:`~crashrecon.core.crush.StiffnessCoefficients` with its fields' kinds declared."""
+    # the base's docstring: its Attributes document the outputs
+    __doc__ = crush.StiffnessCoefficients.__doc__
 
     field_kinds = MappingProxyType(
         {
@@ -930,7 +931,8 @@ class StiffnessCoefficients(crush.StiffnessCoefficients):
 
 @dataclasses.dataclass(frozen=True)
 class StiffnessFit(crush.StiffnessFit):
-    """:class:`~crashrecon.core.crush.StiffnessFit` with the kinds its tables showed declared."""
+    # the base's docstring: its Attributes document the outputs
+    __doc__ = crush.StiffnessFit.__doc__
 
     field_kinds = MappingProxyType(
         {**crush.StiffnessFit.field_kinds, "r_squared": "dimensionless"}

@@ -354,7 +354,8 @@ class _ByName:
 
 @dataclasses.dataclass(frozen=True)
 class Work(runout.RunoutWork):
-    """:class:`~crashrecon.core.runout.RunoutWork` with its fields' kinds declared (J, m)."""
+    # the base's docstring: its Attributes document the outputs
+    __doc__ = runout.RunoutWork.__doc__
 
     field_kinds = MappingProxyType(
         {
@@ -371,7 +372,8 @@ class Work(runout.RunoutWork):
 
 @dataclasses.dataclass(frozen=True)
 class CollisionBalance(runout.CollisionEnergyBalance):
-    """:class:`~crashrecon.core.runout.CollisionEnergyBalance` with its kinds declared (J)."""
+    # the base's docstring: its Attributes document the outputs
+    __doc__ = runout.CollisionEnergyBalance.__doc__
 
     field_kinds = MappingProxyType(
         dict.fromkeys(
