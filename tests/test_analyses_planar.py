@@ -41,7 +41,7 @@ def test_my_examples_run_clean(name):
 def test_seed_s9_example_reproduces_fig10b():  # printed to 2–3 digits; c.g. rounded to 0.1 mm
     out = _out("seed-s9-right-angle")
     for name in ("complete-impact", "paper-procedure"):
-        r = out[name].result["impact"]
+        r = out[name].result.impact
         np.testing.assert_allclose(r.vehicle1.velocity_after, [6.0, -1.83], atol=0.005)
         np.testing.assert_allclose(r.vehicle2.velocity_after, [6.0, -6.17], atol=0.005)
         assert r.vehicle1.yaw_rate_after == pytest.approx(-2.17, abs=0.005)
@@ -49,7 +49,7 @@ def test_seed_s9_example_reproduces_fig10b():  # printed to 2–3 digits; c.g. r
         assert r.energy_before / MKP == pytest.approx(10400.0, rel=1e-12)
         assert r.vehicle1.kinetic_energy_after / MKP == pytest.approx(2365.0, abs=0.5)
         assert r.vehicle2.kinetic_energy_after / MKP == pytest.approx(3702.2, abs=0.2)  # not 3704
-    paper = out["paper-procedure"].result["paper"]
+    paper = out["paper-procedure"].result.paper
     assert paper.converged and paper.lever_arm1 == pytest.approx(2.0, abs=1e-4)  # p = 2.0 m
     back = out["backwards"].result
     # The printed run-out velocities (6.0, 1.83; 6.0, 6.17) sum to 12 and 8 exactly.
@@ -63,25 +63,25 @@ def test_seed_s9_example_reproduces_fig10b():  # printed to 2–3 digits; c.g. r
 def test_seed_s10_example_paper_method_equals_full_impact():
     out = _out("seed-s10-oblique")
     paper = out["paper-iterated"].result
-    full = out["full-impact"].result["impact"]
-    assert paper["paper"].converged and paper["paper"].iterations > 0
+    full = out["full-impact"].result.impact
+    assert paper.paper.converged and paper.paper.iterations > 0
     np.testing.assert_allclose(
-        paper["impact"].vehicle1.velocity_after, full.vehicle1.velocity_after
+        paper.impact.vehicle1.velocity_after, full.vehicle1.velocity_after
     )
     np.testing.assert_allclose(
-        paper["impact"].vehicle2.yaw_rate_after, full.vehicle2.yaw_rate_after
+        paper.impact.vehicle2.yaw_rate_after, full.vehicle2.yaw_rate_after
     )
-    assert paper["impact"].energy_loss == pytest.approx(full.energy_loss, rel=1e-9)
+    assert paper.impact.energy_loss == pytest.approx(full.energy_loss, rel=1e-9)
     # Both impulses eccentric (§10): both vehicles turn.
     assert abs(full.vehicle1.yaw_rate_after) > 0.1 and abs(full.vehicle2.yaw_rate_after) > 0.1
-    sliding = out["with-friction"].result["impact"]
+    sliding = out["with-friction"].result.impact
     assert sliding.sliding and abs(sliding.impulse_ratio) == pytest.approx(0.5)
     assert sliding.energy_loss < full.energy_loss
 
 
 def test_sideswipe_example_slides_and_warns():
     out = _out("planar-sideswipe-sliding")["sideswipe"]
-    r = out.result["impact"]
+    r = out.result.impact
     assert r.sliding
     assert abs(r.impulse_ratio) == pytest.approx(0.3)  # nominal μ = mean of U(0.2, 0.4)
     assert r.energy_loss_tangential > r.energy_loss_normal  # mostly friction work
@@ -188,7 +188,7 @@ analyses:
     restitution: 0.15
 """
     (out,) = run_case(load_case_text(text, "yaml"))
-    r = out.result["impact"]
+    r = out.result.impact
     assert r.vehicle2 is None
     car = planar.PlanarBody(1200.0, 1800.0, (0.0, 0.0), 0.0, (40 / 3.6, 0.0))
     ref = planar.impact(car, planar.PlanarBody.obstacle(), (2.1, 0.5), np.pi / 2, 0.15)
@@ -234,7 +234,7 @@ def test_counts_and_flags_are_shown_as_integers_and_words():
         s9["paper-procedure"], "The paper's procedure: assumed impulse direction"
     )["direction updates (iterations)"]
     assert (
-        type(iterations) is int and iterations == s9["paper-procedure"].result["paper"].iterations
+        type(iterations) is int and iterations == s9["paper-procedure"].result.paper.iterations
     )
     slide = _out("planar-sideswipe-sliding")["sideswipe"]
     (sliding,) = _rows(slide, "Impact")["sliding impact (no: full impact)"]
@@ -314,7 +314,7 @@ def test_restitution_models_and_impulse_ratios_reach_the_core(change, kw):
     out = _run(text)
     a, b = _bodies_of_case()
     ref = planar.impact(a, b, (2.1, 0.0), np.pi / 2, 0.1, 0.6, **kw)
-    r = out.result["impact"]
+    r = out.result.impact
     np.testing.assert_allclose(r.vehicle2.velocity_after, ref.vehicle2.velocity_after, rtol=1e-12)
     assert not [c for c in out.checks if c.passed is False]
     rows = {row[0]: row for row in out.tables[1].rows}
@@ -338,12 +338,12 @@ def test_body_frame_polar_point_and_contact_normal_equal_the_global_inputs():
         '    contact_normal: "0 deg"',
         'impact_point: ["2.1 m", "0 m"]\n    contact_normal: "180 deg"',
     ]
-    ref = _run(CASE).result["impact"]
+    ref = _run(CASE).result.impact
     for variant in variants:
         text = CASE.replace('impact_point: ["2.1 m", "0 m"]\n    contact_plane: "90 deg"', variant)
         assert text != CASE
         out = _run(text)
-        r = out.result["impact"]
+        r = out.result.impact
         np.testing.assert_allclose(r.impact_point, ref.impact_point, atol=1e-12)
         np.testing.assert_allclose(
             r.vehicle1.velocity_after, ref.vehicle1.velocity_after, rtol=1e-10
@@ -421,7 +421,7 @@ def test_brach_example_runs_clean_and_uses_85_percent_of_its_critical_ratio():
     from crashrecon.solve import example_path
 
     brach, ks = run_case(load_case(example_path("planar-brach-offset-frontal")))
-    rb, rk = brach.result["impact"], ks.result["impact"]
+    rb, rk = brach.result.impact, ks.result.impact
     assert rb.impulse_ratio == pytest.approx(0.85 * rb.critical_impulse_ratio, rel=1e-12)
     assert rk.impulse_ratio == pytest.approx(rk.critical_impulse_ratio, rel=1e-12)
     assert abs(rb.critical_impulse_ratio - rk.critical_impulse_ratio) > 0.01  # k > 0

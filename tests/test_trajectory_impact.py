@@ -24,7 +24,7 @@ def _example_dict() -> dict:
 
 def _trajectories_only(data: dict, impact_outputs) -> dict:
     """The example with each trajectory's state written out from the impact's outputs."""
-    imp = impact_outputs.result["impact"]
+    imp = impact_outputs.result.impact
     for a in data["analyses"]:
         if a["type"] != "trajectory":
             continue

@@ -1,16 +1,24 @@
-"""Case-file analyses of planar impacts with rotation (paper §9–10; Kudlich–Slibar)."""
+"""Case-file analysis of planar impacts with rotation (paper §9–10; Kudlich–Slibar), in
+the three steps of :mod:`crashrecon.adapter`: inputs (masses, yaw inertias, states at
+first contact, impact point and contact direction, restitution and friction, in SI),
+the core call (:func:`crashrecon.core.planar.impact`, or
+:func:`crashrecon.core.planar_paper.impact_paper`), and the presentation of its
+result."""
 
 from __future__ import annotations
 
 import dataclasses
+from types import MappingProxyType
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Discriminator, Field, Tag, model_validator
 
-from crashrecon.analyses._common import flag_cell, v
+from crashrecon.adapter import Adapter, CoreInputs
+from crashrecon.analyses._common import flag_cell, read_yaw_inertia, v, yaw_inertia
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import _threads, planar, planar_paper
+from crashrecon.core._result import Result
 from crashrecon.core.constants import STANDARD_GRAVITY
 from crashrecon.distributions import DISTRIBUTIONS
 from crashrecon.errors import CaseFileError, InputError
@@ -270,68 +278,103 @@ def _vec(xy: Any) -> np.ndarray:
     return np.stack(np.broadcast_arrays(np.asarray(xy[0], float), np.asarray(xy[1], float)), -1)
 
 
-def _body(case: Case, name: str, state: PlanarState, where: str) -> planar.PlanarBody:
-    veh = case.vehicle(name, location=where)
-    state_name = "state_1" if where == "vehicle_1" else "state_2"
+def _read_vehicle(x: CoreInputs, i: int, spec: PlanarImpactSpec, case: Case) -> None:
+    """Step (a) for vehicle ``i``: its mass, yaw inertia (or radius of gyration) and
+    its ``state_i`` at first contact, each with its case-file path."""
+    name = spec.vehicle_1 if i == 1 else spec.vehicle_2
+    state = spec.state_1 if i == 1 else spec.state_2
+    if name is None or state is None:  # the validator already refuses this
+        raise CaseFileError("vehicle_2 and state_2 are needed", location=spec.name)
+    veh = case.vehicle(name, location=f"vehicle_{i}")
+    p = f"analyses.{spec.name}.state_{i}"
+    x.read(f"m{i}", veh.mass, f"vehicles.{name}.mass")
+    x.read(f"x{i}", state.position[0], f"{p}.position[0]")
+    x.read(f"y{i}", state.position[1], f"{p}.position[1]")
+    x.read(f"heading{i}", state.heading, f"{p}.heading")
+    x.read(f"speed{i}", state.speed, f"{p}.speed")
+    if state.course is not None:
+        x.read(f"course{i}", state.course, f"{p}.course")
+    x.read(f"yaw_rate{i}", state.yaw_rate, f"{p}.yaw_rate")
+    read_yaw_inertia(x, i, veh, name)
+
+
+def _body(x: CoreInputs, i: int) -> planar.PlanarBody:
+    """Step (b): the :class:`~crashrecon.core.planar.PlanarBody` of vehicle ``i``."""
+    m, speed = x[f"m{i}"], x[f"speed{i}"]
     with np.errstate(over="ignore", invalid="ignore"):
-        energy = np.asarray(0.5 * veh.mass * np.square(state.speed), float)
+        energy = np.asarray(0.5 * m * np.square(speed), float)
     # energy >= 0, so it is finite everywhere if its maximum is (NaN makes it NaN).
     bad = np.zeros(()) if energy.size and energy.max() < np.inf else ~np.isfinite(energy)
     if np.any(bad):  # the impact would print inf and nan as results
         raise InputError(
-            f"{state_name}.speed",
-            f"{float(np.broadcast_to(np.asarray(state.speed, float), bad.shape)[bad].flat[0]):g} m/s",
+            f"state_{i}.speed",
+            f"{float(np.broadcast_to(np.asarray(speed, float), bad.shape)[bad].flat[0]):g} m/s",
             reason="is too large: the kinetic energy overflows; check the value and its unit",
             mask=bad if bad.ndim else None,
         )
     return planar.PlanarBody.from_speed(
-        veh.mass,
-        veh.yaw_inertia_si(location=f"vehicles.{name}"),
-        _vec(state.position),
-        state.heading,
-        state.speed,
-        state.course,
-        state.yaw_rate,
+        m,
+        yaw_inertia(x, i),
+        _vec((x[f"x{i}"], x[f"y{i}"])),
+        x[f"heading{i}"],
+        speed,
+        x.get(f"course{i}"),
+        x[f"yaw_rate{i}"],
     )
 
 
-def bodies(spec: PlanarImpactSpec, case: Case) -> tuple[planar.PlanarBody, planar.PlanarBody]:
-    """The two :class:`~crashrecon.core.planar.PlanarBody` of the spec (SI)."""
-    b1 = _body(case, spec.vehicle_1, spec.state_1, "vehicle_1")
-    if spec.wall:
+def bodies(x: CoreInputs) -> tuple[planar.PlanarBody, planar.PlanarBody]:
+    """Step (b): the two :class:`~crashrecon.core.planar.PlanarBody` of the inputs (SI)."""
+    b1 = _body(x, 1)
+    if x.wall:
         return b1, planar.PlanarBody.obstacle()
-    if spec.vehicle_2 is None or spec.state_2 is None:  # the validator already refuses this
-        raise CaseFileError("vehicle_2 and state_2 are needed", location=spec.name)
-    return b1, _body(case, spec.vehicle_2, spec.state_2, "vehicle_2")
+    return b1, _body(x, 2)
 
 
-def frame_of(spec: PlanarImpactSpec) -> tuple[Any, Any] | None:
-    """Origin (c.g.) and heading of the vehicle frame the spec's impact point is given in.
+def frame_of(x: CoreInputs) -> tuple[Any, Any] | None:
+    """Origin (c.g.) and heading of the vehicle frame the impact point is given in.
 
     ``None`` for the global frame. SI values (arrays in a Monte-Carlo run).
     """
-    if spec.impact_point_frame == "global":
+    if x.frame == "global":
         return None
-    state = spec.state_1 if spec.impact_point_frame == "vehicle_1" else spec.state_2
-    if state is None:  # the validator refuses vehicle_2 with a wall
+    i = 1 if x.frame == "vehicle_1" else 2
+    return _vec((x[f"x{i}"], x[f"y{i}"])), x[f"heading{i}"]
+
+
+def _read_geometry(x: CoreInputs, spec: PlanarImpactSpec) -> None:
+    """Step (a) for the impact point, its frame and the contact direction."""
+    p = f"analyses.{spec.name}"
+    if spec.wall and spec.impact_point_frame == "vehicle_2":  # the validator refuses this
         raise CaseFileError("vehicle_2 has no state_2", location=f"{spec.name}.impact_point_frame")
-    return _vec(state.position), state.heading
+    x.read("frame", spec.impact_point_frame)
+    point = spec.impact_point
+    if isinstance(point, PolarImpactPoint):
+        x.read("point_d", point.d, f"{p}.impact_point.d")
+        x.read("point_phi", point.phi, f"{p}.impact_point.phi")
+    else:
+        x.read("point_x", point[0], f"{p}.impact_point[0]")
+        x.read("point_y", point[1], f"{p}.impact_point[1]")
+    if spec.contact_normal is None:
+        x.read("contact_plane", spec.contact_plane, f"{p}.contact_plane")
+    else:
+        x.read("contact_normal", spec.contact_normal, f"{p}.contact_normal")
 
 
-def impact_geometry(spec: PlanarImpactSpec) -> tuple[np.ndarray, Any]:
-    """Global impact point ``C``, m, and contact-plane (tangent) angle, rad, of the spec.
+def impact_geometry(x: CoreInputs) -> tuple[np.ndarray, Any]:
+    """Step (b): global impact point ``C``, m, and contact-plane (tangent) angle, rad.
 
     A body-frame point ``(x, y)`` or Brach's ``(d, φ)`` is turned by the vehicle's
     heading ``h`` and moved to its c.g.: ``C = x_cg + R(h) (x, y)``; a direction in
     the body frame is ``h`` plus its angle; the tangent is the normal turned by 90°.
     """
-    point = spec.impact_point
-    if isinstance(point, PolarImpactPoint):
-        local = _vec((point.d * np.cos(point.phi), point.d * np.sin(point.phi)))
+    if "point_d" in x:
+        d, phi = x.point_d, x.point_phi
+        local = _vec((d * np.cos(phi), d * np.sin(phi)))
     else:
-        local = _vec(point)
-    angle = spec.contact_plane if spec.contact_normal is None else spec.contact_normal - np.pi / 2
-    frame = frame_of(spec)
+        local = _vec((x.point_x, x.point_y))
+    angle = x.contact_plane if "contact_plane" in x else x.contact_normal - np.pi / 2
+    frame = frame_of(x)
     if frame is None:
         return local, angle
     origin, heading = frame
@@ -341,14 +384,12 @@ def impact_geometry(spec: PlanarImpactSpec) -> tuple[np.ndarray, Any]:
     return c, angle + heading
 
 
-def impulse_ratio_inputs(spec: PlanarImpactSpec) -> dict[str, Any]:
-    """The impulse-ratio keywords of :func:`crashrecon.core.planar.impact` from the spec."""
-    ratio = spec.impulse_ratio
-    if ratio is None:
-        return {}
-    if isinstance(ratio, ImpulseRatioOfCritical):
-        return {"impulse_ratio_of_critical": ratio.of_critical}
-    return {"impulse_ratio": ratio}
+def impulse_ratio_inputs(x: CoreInputs) -> dict[str, Any]:
+    """The impulse-ratio keywords of :func:`crashrecon.core.planar.impact` from the inputs."""
+    for key in ("impulse_ratio", "impulse_ratio_of_critical"):
+        if key in x:
+            return {key: x[key]}
+    return {}
 
 
 def whole_cell(count: Any) -> Any:
@@ -479,17 +520,14 @@ def impact_rows(
 
 
 def conservation_checks(
-    b1: planar.PlanarBody,
-    b2: planar.PlanarBody,
-    r: planar.PlanarImpact,
-    spec: PlanarImpactSpec | None = None,
+    x: CoreInputs, r: planar.PlanarImpact, spec: PlanarImpactSpec
 ) -> list[Check]:
     """Momentum, angular momentum and energy checks of a planar result."""
     # |v| before is the vehicle's speed_before (the same sqrt(v_x² + v_y²) as
     # np.linalg.norm); the other norms are written out the same way.
-    p_scale = b1.mass * r.vehicle1.speed_before + 1.0
-    if not b2.is_fixed and r.vehicle2 is not None:
-        p_scale = p_scale + b2.mass * r.vehicle2.speed_before
+    p_scale = np.asarray(x.m1, float) * r.vehicle1.speed_before + 1.0
+    if not x.wall and r.vehicle2 is not None:
+        p_scale = p_scale + np.asarray(x.m2, float) * r.vehicle2.speed_before
     lin = _norm(r.linear_momentum_residual)
     point = r.impact_point
     reach = max(float(np.max(point)), -float(np.min(point))) + 10.0  # max |C|
@@ -523,10 +561,10 @@ def conservation_checks(
         ),
     ]
     sliding = np.asarray(r.sliding)
-    if spec is not None and spec.restitution_model == "brach" and spec.impulse_ratio is None:
+    if spec.restitution_model == "brach" and spec.impulse_ratio is None:
         if not np.all(sliding):
-            checks.append(_brach_tangential_check(spec, r, sliding))
-    elif spec is not None and spec.impulse_ratio is not None:
+            checks.append(_brach_tangential_check(x, r, sliding))
+    elif spec.impulse_ratio is not None:
         pass  # a given ratio: no sticking condition to check
     elif not np.all(sliding):
         stick = ~sliding
@@ -545,11 +583,9 @@ def conservation_checks(
     return checks
 
 
-def _brach_tangential_check(
-    spec: PlanarImpactSpec, r: planar.PlanarImpact, sliding: np.ndarray
-) -> Check:
+def _brach_tangential_check(x: CoreInputs, r: planar.PlanarImpact, sliding: np.ndarray) -> Check:
     """Brach's critical impulse: w'_t = −e_t w_t where friction does not limit it."""
-    e_t = 0.0 if spec.tangential_restitution is None else spec.tangential_restitution
+    e_t = 0.0 if x.tangential_restitution is None else x.tangential_restitution
     t = r.tangent
     after = np.sum(r.relative_velocity_after * t, axis=-1)
     wanted = -np.asarray(e_t) * np.sum(r.relative_velocity_before * t, axis=-1)
@@ -571,27 +607,30 @@ def _norm(vec: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y)
 
 
-def _assumption_check(
-    spec: PlanarImpactSpec, b1: planar.PlanarBody, b2: planar.PlanarBody, r: planar.PlanarImpact
-) -> tuple[Check, list[str]]:
+def _tyre_impulse_ratio(x: CoreInputs, r: planar.PlanarImpact) -> Any:
+    """The larger tyre-impulse ratio μ_tyre m g Δt / |P| of the two vehicles."""
     # The tyre-impulse ratios of planar.check_impulsive_assumptions, without the
     # travel and rotation it also computes (not shown here).
     _, ratio1, ratio2 = planar.tyre_impulse_ratios(
         r,
-        spec.impact_duration,
-        spec.tyre_friction,
-        b1.mass,
-        None if b2.is_fixed else b2.mass,
+        x.impact_duration,
+        x.tyre_friction,
+        np.asarray(x.m1, float),
+        None if x.wall else np.asarray(x.m2, float),
         STANDARD_GRAVITY,
     )
-    worst = ratio1 if ratio2 is None else np.maximum(ratio1, ratio2)
+    return ratio1 if ratio2 is None else np.maximum(ratio1, ratio2)
+
+
+def _assumption_check(x: CoreInputs, r: planar.PlanarImpact) -> tuple[Check, list[str]]:
+    worst = _tyre_impulse_ratio(x, r)
     top = float(np.max(worst))
     warnings = []
     if np.any(worst > 0.2):
         warnings.append(
             f"tyre forces could transmit up to {top:.0%} of the impact "
-            f"impulse over {float(np.mean(spec.impact_duration)):.2g} s (μ_tyre "
-            f"{float(np.mean(spec.tyre_friction)):.2g}): the impulsive-impact assumption is "
+            f"impulse over {float(np.mean(x.impact_duration)):.2g} s (μ_tyre "
+            f"{float(np.mean(x.tyre_friction)):.2g}): the impulsive-impact assumption is "
             "weak; treat the post-impact velocities as approximate"
         )
     here = f"here {'up to ' if np.ndim(worst) else ''}{top:.3g}"
@@ -603,7 +642,7 @@ def _assumption_check(
             v(worst),
             None,
             "",
-            f"μ_tyre m g Δt / |P| with Δt = {float(np.mean(spec.impact_duration)):.3g} s should "
+            f"μ_tyre m g Δt / |P| with Δt = {float(np.mean(x.impact_duration)):.3g} s should "
             f"be well below 1 for an impulsive impact; {here}: {verdict}",
         ),
         warnings,
@@ -625,111 +664,207 @@ def _paper_table(res: planar_paper.PaperImpact) -> Table:
     )
 
 
+@dataclasses.dataclass(frozen=True)
+class PaperProcedure(planar_paper.PaperImpact):
+    """:class:`~crashrecon.core.planar_paper.PaperImpact` with the kinds of its
+    fields declared, so that Monte Carlo shows their statistics in degrees and
+    metres (the core class does not declare them; a table used to show them)."""
+
+    field_kinds = MappingProxyType(
+        {
+            "assumed_direction": "angle",
+            "impulse_direction": "angle",
+            "direction_error": "angle",
+            "lever_arm1": "length",
+            "lever_arm2": "length",
+        }
+    )
+
+    @classmethod
+    def of(cls, paper: planar_paper.PaperImpact) -> PaperProcedure:
+        fields = dataclasses.fields(paper)
+        return cls(**{f.name: getattr(paper, f.name) for f in fields if f.init})
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanarImpactResult(Result):
+    """A planar impact (SI): ``impact`` the
+    :class:`~crashrecon.core.planar.PlanarImpact`, ``paper`` the
+    :class:`~crashrecon.core.planar_paper.PaperImpact` of the paper's procedure
+    (``None`` for ``method: kudlich_slibar``; its ``impact`` is ``impact``)."""
+
+    impact: planar.PlanarImpact
+    paper: planar_paper.PaperImpact | None
+
+
 @register_analysis(
     "planar_impact",
     PlanarImpactSpec,
     "Planar impact with rotation: full/sliding impact, or the paper's method (§9–10)",
 )
-def run_planar_impact(spec: PlanarImpactSpec, case: Case) -> AnalysisOutput:
-    b1, b2 = bodies(spec, case)
-    c, contact_plane = impact_geometry(spec)
-    tables: list[Table] = []
-    extra: list[Check] = []
-    warnings: list[str] = []
-    paper = None
-    if spec.method == "paper":
-        direction = spec.assumed_direction
-        paper = planar_paper.impact_paper(
-            b1,
-            b2,
-            c,
-            direction,
-            spec.restitution,
-            iterate=spec.iterate,
-            contact_plane_angle=contact_plane,
-        )
-        r = paper.impact
-        extra.append(
-            Check(
-                "assumed impulse direction agrees with the result",
-                np.asarray(paper.converged) if spec.iterate else None,  # per draw
-                v(paper.direction_error, "angle"),
-                v(0.0 * paper.direction_error, "angle"),
-                "1e-10 rad, lever-arm moments r × P to 1e-9 of the arm",
-                "the paper's iteration; without it the difference shows the error of the "
-                "assumption",
-                residual=spec.iterate,
+class PlanarImpactAdapter(Adapter):
+    def inputs(self, spec: PlanarImpactSpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        x.read("wall", spec.wall)
+        _read_vehicle(x, 1, spec, case)
+        if spec.wall:
+            x.read("m2", np.inf)
+        else:
+            _read_vehicle(x, 2, spec, case)
+        _read_geometry(x, spec)
+        x.read("restitution", spec.restitution, f"{p}.restitution")
+        x.read("method", spec.method)
+        if spec.method == "paper":
+            direction = spec.assumed_direction
+            x.read(
+                "assumed_direction",
+                direction,
+                None if isinstance(direction, str) else f"{p}.assumed_direction",
             )
-        )
-        if not spec.iterate and np.any(np.abs(paper.direction_error) > np.radians(1.0)):
-            warnings.append(
-                "the assumed impulse direction differs from the resulting one by up to "
-                f"{float(np.degrees(np.max(np.abs(paper.direction_error)))):.1f}°: iterate "
-                "(iterate: true) for a consistent result"
+            x.read("iterate", spec.iterate)
+        else:
+            if spec.friction is None:
+                x.read("friction", np.inf)
+            else:
+                x.read("friction", spec.friction, f"{p}.friction")
+            x.read("restitution_model", spec.restitution_model)
+            if spec.tangential_restitution is None:
+                x.read("tangential_restitution", None)
+            else:
+                x.read(
+                    "tangential_restitution",
+                    spec.tangential_restitution,
+                    f"{p}.tangential_restitution",
+                )
+            ratio = spec.impulse_ratio
+            if isinstance(ratio, ImpulseRatioOfCritical):
+                x.read(
+                    "impulse_ratio_of_critical",
+                    ratio.of_critical,
+                    f"{p}.impulse_ratio.of_critical",
+                )
+            elif ratio is not None:
+                x.read("impulse_ratio", ratio, f"{p}.impulse_ratio")
+        # for the check of the impulsive-impact assumption only
+        x.read("impact_duration", spec.impact_duration, f"{p}.impact_duration")
+        x.read("tyre_friction", spec.tyre_friction, f"{p}.tyre_friction")
+        return x
+
+    def compute(self, x: CoreInputs) -> PlanarImpactResult:
+        b1, b2 = bodies(x)
+        c, contact_plane = impact_geometry(x)
+        if x.method == "paper":
+            paper = planar_paper.impact_paper(
+                b1,
+                b2,
+                c,
+                x.assumed_direction,
+                x.restitution,
+                iterate=x.iterate,
+                contact_plane_angle=contact_plane,
             )
-        method = METHOD_PAPER
-    else:
-        mu = np.inf if spec.friction is None else spec.friction
+            return PlanarImpactResult(paper.impact, PaperProcedure.of(paper))
         r = planar.impact(
             b1,
             b2,
             c,
             contact_plane,
-            spec.restitution,
-            mu,
-            restitution_model=spec.restitution_model,
-            tangential_restitution=spec.tangential_restitution,
-            **impulse_ratio_inputs(spec),
+            x.restitution,
+            x.friction,
+            restitution_model=x.restitution_model,
+            tangential_restitution=x.tangential_restitution,
+            **impulse_ratio_inputs(x),
         )
-        method = METHOD
-        if spec.restitution_model == "brach":
-            method += "\n" + METHOD_BRACH
-        elif spec.impulse_ratio is not None:
-            method += "\n" + METHOD_GIVEN_RATIO
-    names = (spec.vehicle_1, spec.label_2())
-    directions = _directions(r)
-    tables.append(Table("Vehicles", ("quantity", *names), vehicle_rows(r, directions)))
-    tables.append(Table("Impact", ("quantity", "value"), impact_rows(r, directions, spec)))
-    if paper is not None:
-        tables.append(_paper_table(paper))
-    checks = conservation_checks(b1, b2, r, spec)
-    if spec.method == "paper" and not spec.iterate:
-        # Unconverged lever arms do not conserve angular momentum: informative only.
-        checks[1] = dataclasses.replace(checks[1], passed=None)
-    assumption, more = _assumption_check(spec, b1, b2, r)
-    warnings.extend(more)
-    if np.any(r.sliding) and spec.friction is not None:
-        share = float(np.mean(r.sliding))
-        if share < 1.0:
-            warnings.append(f"the impact slides in {share:.0%} of the samples")
-    geometry = _geometry(case, spec)
-    figures = (
-        FigureSpec(
-            "vector-diagram",
-            "Vector diagram of momenta and velocities (Figs. 10b, 12)",
-            lambda units: _plot_vectors(names, b1, b2, r, units),
-        ),
-        FigureSpec(
-            "configuration",
-            "Impact configuration: outlines, impact point, contact plane, PDOF",
-            lambda units: _plot_configuration(
-                names, b1, b2, r, geometry, spec, contact_plane, units
+        return PlanarImpactResult(r, None)
+
+    def checks(
+        self, spec: PlanarImpactSpec, case: Case, x: CoreInputs, res: PlanarImpactResult
+    ) -> tuple[Check, ...]:
+        r, paper = res.impact, res.paper
+        checks = conservation_checks(x, r, spec)
+        if paper is not None and not x.iterate:
+            # Unconverged lever arms do not conserve angular momentum: informative only.
+            checks[1] = dataclasses.replace(checks[1], passed=None)
+        if paper is not None:
+            checks.append(
+                Check(
+                    "assumed impulse direction agrees with the result",
+                    np.asarray(paper.converged) if x.iterate else None,  # per draw
+                    v(paper.direction_error, "angle"),
+                    v(0.0 * paper.direction_error, "angle"),
+                    "1e-10 rad, lever-arm moments r × P to 1e-9 of the arm",
+                    "the paper's iteration; without it the difference shows the error of the "
+                    "assumption",
+                    residual=x.iterate,
+                )
+            )
+        checks.append(_assumption_check(x, r)[0])
+        return tuple(checks)
+
+    def present(
+        self, spec: PlanarImpactSpec, case: Case, x: CoreInputs, res: PlanarImpactResult
+    ) -> AnalysisOutput:
+        r, paper = res.impact, res.paper
+        warnings: list[str] = []
+        if paper is not None:
+            if not x.iterate and np.any(np.abs(paper.direction_error) > np.radians(1.0)):
+                warnings.append(
+                    "the assumed impulse direction differs from the resulting one by up to "
+                    f"{float(np.degrees(np.max(np.abs(paper.direction_error)))):.1f}°: iterate "
+                    "(iterate: true) for a consistent result"
+                )
+            method = METHOD_PAPER
+        else:
+            method = METHOD
+            if spec.restitution_model == "brach":
+                method += "\n" + METHOD_BRACH
+            elif spec.impulse_ratio is not None:
+                method += "\n" + METHOD_GIVEN_RATIO
+        names = (spec.vehicle_1, spec.label_2())
+        directions = _directions(r)
+        tables = [
+            Table("Vehicles", ("quantity", *names), vehicle_rows(r, directions)),
+            Table("Impact", ("quantity", "value"), impact_rows(r, directions, spec)),
+        ]
+        if paper is not None:
+            tables.append(_paper_table(paper))
+        warnings.extend(_assumption_check(x, r)[1])
+        if np.any(r.sliding) and spec.friction is not None:
+            share = float(np.mean(r.sliding))
+            if share < 1.0:
+                warnings.append(f"the impact slides in {share:.0%} of the samples")
+        geometry = _geometry(case, spec)
+        contact_plane = impact_geometry(x)[1]
+        b1, b2 = bodies(x)
+        frame = frame_of(x)
+        figures = (
+            FigureSpec(
+                "vector-diagram",
+                "Vector diagram of momenta and velocities (Figs. 10b, 12)",
+                lambda units: _plot_vectors(names, b1, b2, r, units),
             ),
-        ),
-    )
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or f"Planar impact {spec.vehicle_1} → {spec.label_2()}",
-        result={"impact": r, "paper": paper},
-        tables=tuple(tables),
-        checks=(*checks, *extra, assumption),
-        warnings=tuple(warnings),
-        method=method,
-        assumptions=ASSUMPTIONS,
-        references=REFERENCES,
-        figures=figures,
-    )
+            FigureSpec(
+                "configuration",
+                "Impact configuration: outlines, impact point, contact plane, PDOF",
+                lambda units: _plot_configuration(
+                    names, b1, b2, r, geometry, spec, frame, contact_plane, units
+                ),
+            ),
+        )
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or f"Planar impact {spec.vehicle_1} → {spec.label_2()}",
+            result=res,
+            tables=tuple(tables),
+            checks=self.checks(spec, case, x, res),
+            warnings=tuple(warnings),
+            method=method,
+            assumptions=ASSUMPTIONS,
+            references=REFERENCES,
+            figures=figures,
+        )
 
 
 def _geometry(case: Case, spec: PlanarImpactSpec) -> list[tuple[float | None, float | None]]:
@@ -749,10 +884,9 @@ def _plot_vectors(names, b1, b2, r, units):
     return vector_diagram(names, b1, b2, r, units)
 
 
-def _plot_configuration(names, b1, b2, r, geometry, spec, contact_plane, units):
+def _plot_configuration(names, b1, b2, r, geometry, spec, frame, contact_plane, units):
     from crashrecon.plots.planar import configuration
 
-    frame = frame_of(spec)
     return configuration(
         names,
         b1,
