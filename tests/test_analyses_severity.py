@@ -50,11 +50,11 @@ def test_rectangular_table_pulse_gives_the_closed_forms():
     (out,) = run_case(load_case_text(TABLE_CASE, "yaml"))
     A = 147.09975
     r = out.result
-    assert r["asi"].asi == pytest.approx(A / (12 * G), rel=1e-9)
+    assert r.asi.asi == pytest.approx(A / (12 * G), rel=1e-9)
     # 1 ms samples, yet exact: the travel is quadratic within each sample interval
-    assert r["oiv"].occupant_impact_velocity_x == pytest.approx(np.sqrt(2 * A * 0.6), rel=1e-9)
-    assert r["thiv"].thiv == pytest.approx(np.sqrt(2 * A * 0.6), rel=1e-9)
-    assert r["olc"].olc == pytest.approx(A * 0.3 / 0.235, rel=1e-9)
+    assert r.oiv.occupant_impact_velocity_x == pytest.approx(np.sqrt(2 * A * 0.6), rel=1e-9)
+    assert r.thiv.thiv == pytest.approx(np.sqrt(2 * A * 0.6), rel=1e-9)
+    assert r.olc.olc == pytest.approx(A * 0.3 / 0.235, rel=1e-9)
     assert all(c.passed for c in out.checks)
     for fig in out.figures:
         for units in ("si", "us", "technical"):
@@ -66,9 +66,9 @@ def test_spring_pulse_is_the_spring_models_acceleration():
     r = springs.two_vehicles(
         1500.0, 50 / 3.6, 2500.0, 0.0, springs.LinearLaw(1.0e6, 0.2), springs.LinearLaw(1.0e6, 0.2)
     )
-    t = out.result["olc"].time
+    t = out.result.olc.time
     direct = severity.occupant_load_criterion(t, r.history(t).a1)
-    assert out.result["olc"].olc == pytest.approx(direct.olc, rel=1e-12)
+    assert out.result.olc.olc == pytest.approx(direct.olc, rel=1e-12)
     assert all(c.passed for c in out.checks)
 
 
@@ -110,7 +110,7 @@ def test_measured_pulse_is_the_pulse_analysis_signal():
     a = 0.5 * (ch[0].values + ch[1].values)[keep]
     direct = severity.occupant_load_criterion(ch[0].time[keep], a)
     outs = run_case(load_case_text(examples()[EXAMPLE].read_text(), "yaml"))
-    assert outs[0].result["olc"].olc == pytest.approx(direct.olc, rel=1e-12)
+    assert outs[0].result.olc.olc == pytest.approx(direct.olc, rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -164,8 +164,8 @@ def test_a_subset_of_indices_spares_a_mild_pulse():
         "    vehicle: car\n", "    vehicle: car\n    indices: [asi]\n"
     )
     (out,) = run_case(load_case_text(text, "yaml"))
-    assert set(out.result) == {"asi"}
-    assert out.result["asi"].asi == pytest.approx(1 / (12 * G), rel=1e-9)
+    assert set(out.result.computed()) == {"asi"}
+    assert out.result.asi.asi == pytest.approx(1 / (12 * G), rel=1e-9)
 
 
 def _stacked_spring_case(speeds):
@@ -183,10 +183,10 @@ def test_a_stack_is_computed_in_blocks_as_in_one_piece(monkeypatch):
     from crashrecon.analyses import severity as adapter
 
     case = _stacked_spring_case(np.linspace(8.0, 18.0, 7))
-    whole = adapter.run_occupant_severity(case.analyses[0], case).result
+    whole = adapter.OccupantSeverityAdapter().run(case.analyses[0], case).result
     monkeypatch.setattr(adapter, "_BLOCK_ELEMENTS", 2 * 1001)  # blocks of 2 records
-    blocks = adapter.run_occupant_severity(case.analyses[0], case).result
-    assert blocks["olc"].olc.shape == (7,) and blocks["olc"].time is None
+    blocks = adapter.OccupantSeverityAdapter().run(case.analyses[0], case).result
+    assert blocks.olc.olc.shape == (7,) and blocks.olc.time is None
     for key, field in (
         ("asi", "asi"),
         ("thiv", "thiv"),
@@ -194,7 +194,7 @@ def test_a_stack_is_computed_in_blocks_as_in_one_piece(monkeypatch):
         ("olc", "olc"),
     ):
         np.testing.assert_allclose(
-            getattr(blocks[key], field), getattr(whole[key], field), rtol=1e-12
+            getattr(getattr(blocks, key), field), getattr(getattr(whole, key), field), rtol=1e-12
         )
 
 
@@ -218,6 +218,6 @@ def test_a_blocks_refused_samples_are_marked_among_all(monkeypatch):
 
     monkeypatch.setattr(adapter.severity, "flail_space", refuse_the_fastest)
     with pytest.raises(NoSolutionError) as info:
-        adapter.run_occupant_severity(case.analyses[0], case)
+        adapter.OccupantSeverityAdapter().run(case.analyses[0], case)
     mask = info.value.mask
     assert mask.shape == (7,) and mask.tolist() == [False] * 6 + [True]

@@ -25,11 +25,13 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import v
 from crashrecon.analyses.signals import ChannelSelection, csv_units
-from crashrecon.analyses.springs import CrushSpring
+from crashrecon.analyses.springs import CrushSpring, crush_law
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import severity, springs
+from crashrecon.core._result import Result, to_builtin
 from crashrecon.core.constants import STANDARD_GRAVITY
 from crashrecon.errors import CaseFileError, CrashReconError, InputError
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table
@@ -301,14 +303,27 @@ def _measured(spec: OccupantSeveritySpec, case: Case) -> tuple[dict[str, Any], s
     return {"time": t[keep], **{k: a[keep] for k, a in out.items()}}, source
 
 
-def _table(spec: OccupantSeveritySpec) -> tuple[dict[str, Any], str]:
+def _read_table(x: CoreInputs, spec: OccupantSeveritySpec) -> None:
+    """Step (a) for a tabulated pulse: each entry with its path (the times are fixed)."""
     tab = spec.table
-    out = {"time": np.asarray(tab.time, dtype=float)}
+    p = f"analyses.{spec.name}.table"
+    x.read("time", np.asarray(tab.time, dtype=float))
     for key in ("acceleration_x", "acceleration_y", "acceleration_z", "yaw_rate"):
         col = getattr(tab, key)
         if col is not None:
+            x.read(f"{key}.n", len(col))
+            for i, value in enumerate(col):
+                x.read(f"{key}[{i}]", value, f"{p}.{key}[{i}]")
+    x.read("source", f"a table of {len(tab.time)} samples")
+
+
+def _table(x: CoreInputs) -> dict[str, Any]:
+    out = {"time": x.time}
+    for key in ("acceleration_x", "acceleration_y", "acceleration_z", "yaw_rate"):
+        if f"{key}.n" in x:
+            col = [x[f"{key}[{i}]"] for i in range(x[f"{key}.n"])]
             out[key] = np.stack(np.broadcast_arrays(*col), axis=-1)  # samples may be arrays (MC)
-    return out, f"a table of {len(tab.time)} samples"
+    return out
 
 
 def _slice_result(r: Any, sl: slice, count: int) -> Any:
@@ -328,42 +343,63 @@ class _Pulse:
     time: np.ndarray
     count: int | None  # None: one record (then ``take`` returns it whole)
     take: Callable[[slice], dict[str, Any]]
-    source: str
     spring: Any = None
 
 
-def _spring(spec: OccupantSeveritySpec, case: Case) -> _Pulse:
+def _read_spring(x: CoreInputs, spec: OccupantSeveritySpec, case: Case) -> None:
+    """Step (a) for the spring model's pulse: masses, impact speed and crush laws."""
     sp = spec.spring
+    p = f"analyses.{spec.name}.spring"
     where = f"analyses[{_index(spec, case)}].spring"
-    m1 = case.vehicle(spec.vehicle).mass
-    m2 = math.inf if spec.partner is None else case.vehicle(spec.partner).mass
-    law1 = sp.crush.law(m1, f"{where}.crush")
+    x.read("where", where)
+    x.read("m1", case.vehicle(spec.vehicle).mass, f"vehicles.{spec.vehicle}.mass")
     if spec.partner is None:
-        law2 = springs.RIGID if sp.partner_crush is None else sp.partner_crush.law(m2, where)
+        x.read("m2", math.inf)
     else:
-        law2 = (sp.partner_crush or sp.crush).law(m2, f"{where}.partner_crush")
-    r = springs.two_vehicles(m1, sp.impact_speed, m2, 0.0, law1, law2)
+        x.read("m2", case.vehicle(spec.partner).mass, f"vehicles.{spec.partner}.mass")
+    x.read("impact_speed", sp.impact_speed, f"{p}.impact_speed")
+    x.read("samples", sp.samples)
+    sp.crush.read(x, "crush", f"{p}.crush")
+    x.read("barrier", spec.partner is None)
+    x.read("partner_law", sp.partner_crush is not None or spec.partner is not None)
+    if sp.partner_crush is not None:
+        sp.partner_crush.read(x, "partner_crush", f"{p}.partner_crush")
+    elif spec.partner is not None:  # the partner has the vehicle's crush law
+        sp.crush.read(x, "partner_crush", f"{p}.crush")
+    who = spec.partner or "a rigid barrier"
+    x.read("source", f"spring model against {who}")
+
+
+def _spring(x: CoreInputs) -> _Pulse:
+    where = x.where
+    m1, m2 = x.m1, x.m2
+    law1 = crush_law(x, "crush", m1, f"{where}.crush")
+    if not x.partner_law:
+        law2 = springs.RIGID
+    else:
+        law2 = crush_law(x, "partner_crush", m2, where if x.barrier else f"{where}.partner_crush")
+    r = springs.two_vehicles(m1, x.impact_speed, m2, 0.0, law1, law2)
     dv = np.asarray(np.abs(r.delta_v1), dtype=float)
     # long enough for the contact and for the free occupant to cross the flail space after it
-    travel = max(float(spec.forward_distance), float(spec.free_flight + spec.restraint_distance))
+    travel = max(float(x.forward_distance), float(x.free_flight + x.restraint_distance))
     # (+ 20 ms: the 10 ms ridedown and head-deceleration windows after the occupant impact)
     t_end = float(np.max(r.contact_duration)) * 1.2 + travel / max(float(np.min(dv)), 1e-3) + 0.02
-    t = np.linspace(0.0, min(t_end, 5.0), sp.samples)
+    t = np.linspace(0.0, min(t_end, 5.0), x.samples)
     count = None if np.ndim(r.closing_speed) == 0 else int(np.shape(r.closing_speed)[0])
 
     def take(sl: slice) -> dict[str, Any]:
         part = r if count is None else _slice_result(r, sl, count)
         return {"time": t, "acceleration_x": part.history(t).a1}
 
-    who = spec.partner or "a rigid barrier"
-    return _Pulse(t, count, take, f"spring model against {who}", r)
+    return _Pulse(t, count, take, r)
 
 
-def pulse_of(spec: OccupantSeveritySpec, case: Case) -> _Pulse:
-    """The analysis's pulse (SI arrays: time, acceleration_x and the optional components)."""
-    if spec.spring is not None:
-        return _spring(spec, case)
-    pulse, source = _measured(spec, case) if spec.measured is not None else _table(spec)
+def pulse_of(x: CoreInputs) -> _Pulse:
+    """Step (b): the analysis's pulse (SI arrays: time, acceleration_x and the optional
+    components), from the inputs (one record, or a stack of drawn records)."""
+    if x.pulse == "spring":
+        return _spring(x)
+    pulse = x.record if x.pulse == "measured" else _table(x)
     t = pulse["time"]
     stacked = [a for k, a in pulse.items() if k != "time" and np.ndim(a) > 1]
     count = int(stacked[0].shape[0]) if stacked else None
@@ -373,7 +409,7 @@ def pulse_of(spec: OccupantSeveritySpec, case: Case) -> _Pulse:
             return pulse
         return {k: (a[sl] if k != "time" and np.ndim(a) > 1 else a) for k, a in pulse.items()}
 
-    return _Pulse(t, count, take, source)
+    return _Pulse(t, count, take)
 
 
 # --------------------------------------------------------------------------- runner
@@ -426,27 +462,27 @@ def _concat(parts: list[Any]) -> Any:
     return dataclasses.replace(first, **update)
 
 
-def _indices(spec: OccupantSeveritySpec, pulse: dict[str, Any], keep_histories: bool) -> dict:
+def _indices(x: CoreInputs, pulse: dict[str, Any], keep_histories: bool) -> dict:
     t = pulse["time"]
     ax = pulse["acceleration_x"]
     ay = pulse.get("acceleration_y")
     az = pulse.get("acceleration_z")
     wz = pulse.get("yaw_rate")
     keep = {"keep_histories": keep_histories}
-    box = {"forward_distance": spec.forward_distance, "lateral_distance": spec.lateral_distance}
+    box = {"forward_distance": x.forward_distance, "lateral_distance": x.lateral_distance}
     out: dict[str, Any] = {}
-    if "asi" in spec.indices:
+    if "asi" in x.indices:
         out["asi"] = severity.acceleration_severity_index(t, ax, ay, az, **keep)
-    if "thiv" in spec.indices:
-        head = (float(spec.head_position[0]), float(spec.head_position[1]))
+    if "thiv" in x.indices:
+        head = (float(x.head_x), float(x.head_y))
         out["thiv"] = severity.theoretical_head_impact(
             t, ax, ay, wz, head_position=head, **box, **keep
         )
-    if "oiv" in spec.indices:
+    if "oiv" in x.indices:
         out["oiv"] = severity.flail_space(t, ax, ay, **box, **keep)
-    if "olc" in spec.indices:
+    if "olc" in x.indices:
         out["olc"] = severity.occupant_load_criterion(
-            t, ax, free_flight=spec.free_flight, restraint_distance=spec.restraint_distance, **keep
+            t, ax, free_flight=x.free_flight, restraint_distance=x.restraint_distance, **keep
         )
     return out
 
@@ -513,87 +549,143 @@ def _rows(result: dict[str, Any], lateral: bool) -> list[tuple[Any, ...]]:
     return rows
 
 
+@dataclasses.dataclass(frozen=True)
+class OccupantSeverity(Result):
+    """The indices computed (SI; ``None`` for one not asked for, and left out of the
+    JSON): ``asi``, ``thiv``, ``oiv``, ``olc`` the core's results
+    (:mod:`crashrecon.core.severity`)."""
+
+    asi: severity.AccelerationSeverity | None = None
+    thiv: severity.HeadImpact | None = None
+    oiv: severity.FlailSpace | None = None
+    olc: severity.OccupantLoad | None = None
+
+    def computed(self) -> dict[str, Any]:
+        """``{index: its result}`` of the indices computed, in the order of :data:`INDICES`."""
+        return {k: getattr(self, k) for k in INDICES if getattr(self, k) is not None}
+
+    def to_dict(self) -> dict[str, Any]:
+        return to_builtin(self.computed())
+
+
 @register_analysis(
     TYPE,
     OccupantSeveritySpec,
     "Occupant severity of a pulse: ASI, THIV/PHD, OIV/ORA, OLC (EN 1317-1, MASH, Kübler)",
 )
-def run_occupant_severity(spec: OccupantSeveritySpec, case: Case) -> AnalysisOutput:
-    p = pulse_of(spec, case)
-    if p.count is None:
-        pulse = p.take(slice(None))
-        result = _indices(spec, pulse, keep_histories=True)
-    else:  # a Monte-Carlo stack: in blocks, indices only (bounded memory)
-        pulse = None
+class OccupantSeverityAdapter(Adapter):
+    def inputs(self, spec: OccupantSeveritySpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        x.read("indices", tuple(spec.indices))
+        x.read("forward_distance", spec.forward_distance, f"{p}.forward_distance")
+        x.read("lateral_distance", spec.lateral_distance, f"{p}.lateral_distance")
+        x.read("head_x", spec.head_position[0], f"{p}.head_position[0]")
+        x.read("head_y", spec.head_position[1], f"{p}.head_position[1]")
+        x.read("free_flight", spec.free_flight, f"{p}.free_flight")
+        x.read("restraint_distance", spec.restraint_distance, f"{p}.restraint_distance")
+        if spec.spring is not None:
+            x.read("pulse", "spring")
+            _read_spring(x, spec, case)
+        elif spec.measured is not None:
+            x.read("pulse", "measured")
+            record, source = _measured(spec, case)  # the record is read once, not drawn
+            x.read("record", record)
+            x.read("source", source)
+        else:
+            x.read("pulse", "table")
+            _read_table(x, spec)
+        return x
+
+    def compute(self, x: CoreInputs) -> OccupantSeverity:
+        p = pulse_of(x)
+        if p.count is None:
+            return OccupantSeverity(**_indices(x, p.take(slice(None)), keep_histories=True))
+        # a Monte-Carlo stack: in blocks, indices only (bounded memory)
         block = max(1, _BLOCK_ELEMENTS // p.time.size)
         parts = []
         for start in range(0, p.count, block):
             sl = slice(start, min(start + block, p.count))
             try:
-                parts.append(_indices(spec, p.take(sl), keep_histories=False))
+                parts.append(_indices(x, p.take(sl), keep_histories=False))
             except CrashReconError as exc:
-                mask = getattr(exc, "mask", None)
-                if mask is not None:  # the block's rows, placed among all samples
-                    full = np.zeros(p.count, dtype=bool)
-                    full[sl] = np.broadcast_to(np.asarray(mask, dtype=bool), (sl.stop - start,))
-                    exc.mask = full
-                raise
-        result = {k: _concat([part[k] for part in parts]) for k in parts[0]}
-    lateral = (spec.table is not None and spec.table.acceleration_y is not None) or (
-        spec.measured is not None and spec.measured.channel_y is not None
-    )
-    rows = _rows(result, lateral)
-    checks: list[Check] = []
-    if "olc" in result and result["olc"].time is not None:
-        checks.append(_check_olc_travel(result["olc"]))
-    if p.spring is not None and "olc" in result and result["olc"].vehicle_delta_v is not None:
-        dv = np.abs(p.spring.delta_v1)
-        last = np.abs(result["olc"].vehicle_delta_v[..., -1])
-        checks.append(
-            Check(
-                "pulse: ΔV integrated from the spring pulse",
-                bool(np.allclose(last, dv, rtol=2e-3)),
-                v(last, "speed"),
-                v(dv, "speed"),
-                "2e-3 relative",
-                "∫a dt of the sampled pulse against the spring model's ΔV",
+                if exc.mask is None:
+                    raise
+                # the block's rows, placed among all samples
+                full = np.zeros(p.count, dtype=bool)
+                full[sl] = np.broadcast_to(np.asarray(exc.mask, dtype=bool), (sl.stop - start,))
+                raise exc.with_mask(full) from exc
+        return OccupantSeverity(**{k: _concat([part[k] for part in parts]) for k in parts[0]})
+
+    def checks(
+        self, spec: OccupantSeveritySpec, case: Case, x: CoreInputs, res: OccupantSeverity
+    ) -> tuple[Check, ...]:
+        checks: list[Check] = []
+        olc = res.olc
+        if olc is not None and olc.time is not None:
+            checks.append(_check_olc_travel(olc))
+        if x.pulse == "spring" and olc is not None and olc.vehicle_delta_v is not None:
+            # the spring model's ΔV, rebuilt from the inputs with the same functions
+            dv = np.abs(pulse_of(x).spring.delta_v1)
+            last = np.abs(olc.vehicle_delta_v[..., -1])
+            checks.append(
+                Check(
+                    "pulse: ΔV integrated from the spring pulse",
+                    bool(np.allclose(last, dv, rtol=2e-3)),
+                    v(last, "speed"),
+                    v(dv, "speed"),
+                    "2e-3 relative",
+                    "∫a dt of the sampled pulse against the spring model's ΔV",
+                )
             )
+        return tuple(checks)
+
+    def present(
+        self, spec: OccupantSeveritySpec, case: Case, x: CoreInputs, res: OccupantSeverity
+    ) -> AnalysisOutput:
+        result = res.computed()
+        lateral = (spec.table is not None and spec.table.acceleration_y is not None) or (
+            spec.measured is not None and spec.measured.channel_y is not None
         )
-    source = p.source
-    tables = (
-        Table(
-            f"Occupant severity ({source})",
-            ("index", "value", "g"),
-            tuple(rows),
-            note="Accelerations are magnitudes; OIV components as magnitudes (NCHRP 350 / MASH).",
-        ),
-    )
-    figures = ()
-    if pulse is not None:
-        figures = (
-            FigureSpec(
-                "pulse",
-                "Pulse and its 50 ms average",
-                lambda units: _plot_pulse(pulse, result, units),
-            ),
-            FigureSpec(
-                "occupant",
-                "Free occupant relative to the vehicle",
-                lambda units: _plot_occupant(result, units),
+        rows = _rows(result, lateral)
+        source = x.source
+        tables = (
+            Table(
+                f"Occupant severity ({source})",
+                ("index", "value", "g"),
+                tuple(rows),
+                note="Accelerations are magnitudes; OIV components as magnitudes (NCHRP 350 / "
+                "MASH).",
             ),
         )
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or f"Occupant severity of {spec.vehicle or source}",
-        result=result,
-        tables=tables,
-        checks=tuple(checks),
-        method=METHOD,
-        assumptions=ASSUMPTIONS,
-        references=REFERENCES,
-        figures=figures,
-    )
+        p = pulse_of(x)
+        figures = ()
+        if p.count is None:
+            pulse = p.take(slice(None))
+            figures = (
+                FigureSpec(
+                    "pulse",
+                    "Pulse and its 50 ms average",
+                    lambda units: _plot_pulse(pulse, result, units),
+                ),
+                FigureSpec(
+                    "occupant",
+                    "Free occupant relative to the vehicle",
+                    lambda units: _plot_occupant(result, units),
+                ),
+            )
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or f"Occupant severity of {spec.vehicle or source}",
+            result=res,
+            tables=tables,
+            checks=self.checks(spec, case, x, res),
+            method=METHOD,
+            assumptions=ASSUMPTIONS,
+            references=REFERENCES,
+            figures=figures,
+        )
 
 
 def _plot_pulse(pulse, result, units):
