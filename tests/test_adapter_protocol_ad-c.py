@@ -187,3 +187,48 @@ def test_planar_paper_method_monte_carlo_equals_the_core(monkeypatch):
     kinds = {s.path: s.kind for s in mc.stats}
     assert kinds["paper.paper.assumed_direction"] == "angle"
     assert kinds["paper.paper.lever_arm1"] == "length"
+
+
+SPRING = """
+title: spring pulse with drawn inputs
+vehicles:
+  car: {mass: {uniform: {low: 1400 kg, high: 1600 kg}}}
+analyses:
+  - type: occupant_severity
+    name: sev
+    vehicle: car
+    spring:
+      impact_speed: {uniform: {low: "45 km/h", high: "55 km/h"}}
+      crush:
+        stiffness_per_mass: {uniform: {low: "500 1/s^2", high: "900 1/s^2"}}
+        restitution: 0.1
+"""
+
+
+def test_severity_monte_carlo_is_inputs_and_compute_and_equals_the_core(monkeypatch):
+    from crashrecon.core import severity, springs
+
+    adapter_cls = type(analysis_type("occupant_severity").adapter)
+    mc = _counting_mc(monkeypatch, adapter_cls, SPRING, 40)
+    i = mc.inputs
+    m = i["vehicles.car.mass"]
+    c = i["analyses.sev.spring.crush.stiffness_per_mass"] * m
+    r = springs.two_vehicles(
+        m,
+        i["analyses.sev.spring.impact_speed"],
+        np.inf,
+        0.0,
+        springs.LinearLaw(c, 0.1),
+        springs.RIGID,
+    )
+    # the adapter's time base: the contact, then the occupant's 0.6 m at the smallest ΔV
+    dv = np.abs(r.delta_v1)
+    t_end = float(np.max(r.contact_duration)) * 1.2 + 0.6 / float(np.min(dv)) + 0.02
+    t = np.linspace(0.0, min(t_end, 5.0), 1001)
+    a = r.history(t).a1
+    asi = severity.acceleration_severity_index(t, a, keep_histories=False)
+    olc = severity.occupant_load_criterion(t, a, keep_histories=False)
+    np.testing.assert_allclose(mc.samples_of("sev.asi.asi"), asi.asi, rtol=1e-12)
+    np.testing.assert_allclose(mc.samples_of("sev.olc.olc"), olc.olc, rtol=1e-12)
+    kinds = {s.path: s.kind for s in mc.stats}
+    assert kinds["sev.olc.olc"] == "acceleration"

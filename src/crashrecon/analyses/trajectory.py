@@ -19,7 +19,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from crashrecon.analyses._common import v
+from crashrecon.adapter import Adapter, CoreInputs
+from crashrecon.analyses._common import read_yaw_inertia, v, yaw_inertia
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import runout, tyres
 from crashrecon.core import vehicle_motion as vm
@@ -253,27 +254,50 @@ class TrajectorySpec(AnalysisSpec):
         return self
 
 
-def tyre_model(t, case: Case):
-    """The core tyre model of a tyre spec (linear, TM-Easy example or a .tir file)."""
+def _read_tyre(x: CoreInputs, t, case: Case, path: str = "") -> None:
+    """Step (a) for a tyre spec ``t`` (read at ``path``): a linear tyre's coefficients
+    with their paths; a TM-Easy example or a .tir file as the core's model (a file is
+    read once, here)."""
     if isinstance(t, LinearTyreSpec):
-        return tyres.LinearTyre(
-            t.cornering_stiffness_coefficient,
-            t.longitudinal_stiffness_coefficient,
-            t.lateral_friction_ratio,
-        )
+        for key in (
+            "cornering_stiffness_coefficient",
+            "longitudinal_stiffness_coefficient",
+            "lateral_friction_ratio",
+        ):
+            x.read(f"tyre.{key}", getattr(t, key), f"{path}.{key}" if path else None)
+        return
     if isinstance(t, TMEasyExampleSpec):
-        return tyres.TMEasyTyre.example_passenger_car()
+        x.read("tyre", tyres.TMEasyTyre.example_passenger_car())
+        return
     from crashrecon.io.tir import read_tir
 
-    path = Path(t.file)
-    if not path.is_absolute() and case.source:
-        path = Path(case.source).parent / path
-    return read_tir(path, reference_friction=t.reference_friction)
+    file = Path(t.file)
+    if not file.is_absolute() and case.source:
+        file = Path(case.source).parent / file
+    x.read("tyre", read_tir(file, reference_friction=t.reference_friction))
 
 
-def _brake_slips(spec: TrajectorySpec, tyre, static_loads: list[float]) -> list[float]:
-    entries = spec.brakes * 4 if len(spec.brakes) == 1 else spec.brakes
-    mu = float(np.mean(spec.friction))  # the slip of a fraction is set at the mean friction
+def _tyre(x: CoreInputs):
+    """Step (b): the core tyre model of what :func:`_read_tyre` read."""
+    if "tyre" in x:
+        return x.tyre
+    return tyres.LinearTyre(
+        x["tyre.cornering_stiffness_coefficient"],
+        x["tyre.longitudinal_stiffness_coefficient"],
+        x["tyre.lateral_friction_ratio"],
+    )
+
+
+def tyre_model(t, case: Case):
+    """The core tyre model of a tyre spec (linear, TM-Easy example or a .tir file)."""
+    x = CoreInputs()
+    _read_tyre(x, t, case)
+    return _tyre(x)
+
+
+def _brake_slips(x: CoreInputs, tyre, static_loads: list[float]) -> list[float]:
+    entries = x.brakes * 4 if len(x.brakes) == 1 else x.brakes
+    mu = float(np.mean(x.friction))  # the slip of a fraction is set at the mean friction
     out = []
     for b, fz in zip(entries, static_loads, strict=True):
         if b == "locked":
@@ -287,19 +311,19 @@ def _brake_slips(spec: TrajectorySpec, tyre, static_loads: list[float]) -> list[
     return out
 
 
-def body_velocity(spec: TrajectorySpec) -> tuple[object, object]:
+def body_velocity(x: CoreInputs) -> tuple[object, object]:
     """(forward, lateral) velocity of the c.g., m/s, body axes, from either form of the state."""
-    if spec.velocity is None:
-        lateral = 0.0 if spec.lateral_velocity is None else spec.lateral_velocity
-        return spec.forward_velocity, lateral
-    vx, vy = (np.asarray(c, float) for c in spec.velocity)
-    c, s = np.cos(spec.heading), np.sin(spec.heading)
+    if "vx" not in x:
+        return x.forward_velocity, x.lateral_velocity
+    vx, vy = np.asarray(x.vx, float), np.asarray(x.vy, float)
+    c, s = np.cos(x.heading), np.sin(x.heading)
     return vx * c + vy * s, -vx * s + vy * c
 
 
-def _locked_fraction(spec: TrajectorySpec, a: float, wb: float) -> float:
+def _locked_fraction(x: CoreInputs) -> float:
     """Static-load share of the braked wheels (locked and ABS 1, free 0, a fraction its own)."""
-    entries = spec.brakes * 4 if len(spec.brakes) == 1 else spec.brakes
+    a, wb = x.cg_to_front_axle, x.wheelbase
+    entries = x.brakes * 4 if len(x.brakes) == 1 else x.brakes
     shares = ((wb - a) / wb / 2,) * 2 + (a / wb / 2,) * 2
     level = {"locked": 1.0, "abs": 1.0, "free": 0.0}
     return float(
@@ -314,12 +338,11 @@ def _locked_fraction(spec: TrajectorySpec, a: float, wb: float) -> float:
 ENERGY_METHOD_PIECES = 32
 
 
-def _friction_at(spec: TrajectorySpec, px, py):
+def _friction_at(x: CoreInputs, px, py):
     """μ under the points (px, py), m, arrays of N: the last zone containing a point wins."""
-    mu = np.broadcast_to(np.asarray(spec.friction, float), np.shape(px)).copy()
-    for z in spec.zones:
-        poly = np.asarray(z.polygon, float)
-        mu_z = np.broadcast_to(np.asarray(z.friction, float), np.shape(px))
+    mu = np.broadcast_to(np.asarray(x.friction, float), np.shape(px)).copy()
+    for i, poly in enumerate(x.zone_polygons):
+        mu_z = np.broadcast_to(np.asarray(x[f"zone_friction{i}"], float), np.shape(px))
         # the core's own point-in-polygon test, so the zones mean the same thing here
         inside = np.array(
             [vm._inside(a, b, poly) for a, b in zip(px.flat, py.flat, strict=True)], bool
@@ -328,14 +351,15 @@ def _friction_at(spec: TrajectorySpec, px, py):
     return mu
 
 
-def _energy_method(spec, car, r, x0, y0, psi0, lam) -> runout.RunoutWork:
+def _energy_method(x: CoreInputs, r) -> runout.RunoutWork:
     """The paper's §11–12 work of the resistances on the simulated run-out (see ASSUMPTIONS)."""
+    x0, y0, psi0, lam = x.x, x.y, x.heading, _locked_fraction(x)
     dx, dy = r.rest_x - x0, r.rest_y - y0
     length = np.hypot(dx, dy)
     line = np.arctan2(dy, dx)
     arc = runout.rotation_arc(
         r.rest_heading - psi0,
-        runout.tyre_sweep_radius(car.wheelbase, car.track_width, spec.cg_to_front_axle),
+        runout.tyre_sweep_radius(x.wheelbase, x.track_width, x.cg_to_front_axle),
     )
     k = ENERGY_METHOD_PIECES
     segs = []
@@ -345,165 +369,221 @@ def _energy_method(spec, car, r, x0, y0, psi0, lam) -> runout.RunoutWork:
         segs.append(
             runout.PathSegment(
                 length=length / k,
-                friction=_friction_at(spec, x0 + f * dx, y0 + f * dy),
-                rolling_resistance=spec.rolling_resistance,
+                friction=_friction_at(x, x0 + f * dx, y0 + f * dy),
+                rolling_resistance=x.rolling_resistance,
                 slip_angle=line - heading,
                 locked_fraction=lam,
                 rotation_arc=arc / k,
             )
         )
-    return runout.runout_work(car.mass, segs)
+    return runout.runout_work(x.m1, segs)
+
+
+def _vehicle(x: CoreInputs) -> vm.Vehicle:
+    """Step (b): the core vehicle (its yaw inertia from a drawn mass and radius of gyration)."""
+    return vm.Vehicle(
+        mass=x.m1,
+        yaw_inertia=yaw_inertia(x, 1),
+        wheelbase=x.wheelbase,
+        cg_to_front_axle=x.cg_to_front_axle,
+        front_track=x.track_width,
+        rear_track=x.track_width,
+        cg_height=x.cg_height,
+        length=x.length,
+        width=x.width,
+        cg_to_front=_cg_to_front(x),
+        rolling_resistance=x.rolling_resistance,
+    )
+
+
+def _cg_to_front(x: CoreInputs):
+    if "cg_to_front" in x:
+        return x.cg_to_front
+    # equal overhangs (only the outline check uses it)
+    return x.cg_to_front_axle + 0.5 * (x.length - x.wheelbase)
 
 
 @register_analysis("trajectory", TrajectorySpec, "A vehicle with tyres from a given state to rest")
-def run_trajectory(spec: TrajectorySpec, case: Case) -> AnalysisOutput:
-    where = f"analyses[{spec.name or 'trajectory'}]"
-    car = case.vehicle(spec.vehicle, location=f"{where}.vehicle")
-    missing = [
-        k for k in ("wheelbase", "track_width", "length", "width") if getattr(car, k) is None
-    ]
-    if missing:
-        raise CaseFileError(
-            f"vehicle {spec.vehicle!r} needs {', '.join(missing)} for a trajectory",
-            location=f"vehicles.{spec.vehicle}",
-        )
-    cg_to_front = spec.cg_to_front
-    if cg_to_front is None:  # equal overhangs (only the outline check uses it)
-        cg_to_front = spec.cg_to_front_axle + 0.5 * (car.length - car.wheelbase)
-    vehicle = vm.Vehicle(
-        mass=car.mass,
-        yaw_inertia=car.yaw_inertia_si(f"vehicles.{spec.vehicle}"),
-        wheelbase=car.wheelbase,
-        cg_to_front_axle=spec.cg_to_front_axle,
-        front_track=car.track_width,
-        rear_track=car.track_width,
-        cg_height=spec.cg_height,
-        length=car.length,
-        width=car.width,
-        cg_to_front=cg_to_front,
-        rolling_resistance=spec.rolling_resistance,
-    )
-    tyre = tyre_model(spec.tyre, case)
-    m, wb, a = float(np.mean(car.mass)), car.wheelbase, spec.cg_to_front_axle
-    static = [m * STANDARD_GRAVITY * s for s in ((wb - a) / wb / 2,) * 2 + (a / wb / 2,) * 2]
-    slips = _brake_slips(spec, tyre, [float(np.mean(f)) for f in static])
-    forward, lateral = body_velocity(spec)
-    state = (spec.x, spec.y, spec.heading, forward, lateral, spec.yaw_rate)
-    # one trajectory (the nominal run) keeps its time histories; draws keep rest states only
-    nominal = all(np.ndim(q) == 0 for q in state)
-    zones = tuple(vm.FrictionZone(np.asarray(z.polygon, float), z.friction) for z in spec.zones)
-    r = vm.simulate(
-        vehicle,
-        tyre,
-        vm.Road(spec.friction, zones=zones, grade=(float(spec.grade_x), float(spec.grade_y))),
-        x=spec.x,
-        y=spec.y,
-        heading=spec.heading,
-        forward_velocity=forward,
-        lateral_velocity=lateral,
-        yaw_rate=spec.yaw_rate,
-        brakes=vm.Schedule.constant(np.array(slips)),
-        steering=vm.Schedule.constant(spec.steering),
-        time_step=spec.time_step,
-        max_time=spec.max_time,
-        keep_history=nominal,
-    )
-    if r.history is not None:
-        r = dataclasses.replace(r, history=_until_rest(r.history, r.rest_time[0]))
-    lost = r.initial_kinetic_energy - r.final_kinetic_energy
-    work = r.dissipated_work + r.potential_energy_change
-    scale = np.maximum(r.initial_kinetic_energy, 1e-300)
-    balance = Check(
-        "energy balance: kinetic energy lost = tyre + brake + rolling work + m·g·Δz",
-        bool(np.all(np.abs(lost - work) <= 1e-6 * scale)),
-        v(_one(work), "energy"),
-        v(_one(lost), "energy"),
-        "1e-6 of the initial kinetic energy",
-    )
-    em = _energy_method(spec, car, r, spec.x, spec.y, spec.heading, _locked_fraction(spec, a, wb))
-    compare = Check(
-        "energy method (§11–12) on the same run-out: work of the resistances against the "
-        "kinetic energy just after the impact",
-        None,
-        v(_one(em.total), "energy"),
-        v(_one(r.initial_kinetic_energy), "energy"),
-        "informative",
-        "equal for a straight locked-wheel skid; rotation, rolling wheels, a curved path and "
-        "load transfer make them differ",
-    )
-    warnings = []
-    if not np.all(r.at_rest):
-        warnings.append(f"the vehicle had not come to rest after max_time {spec.max_time:g} s")
-    rest_rows = [
-        ("rest position x", v(_one(r.rest_x), "length")),
-        ("rest position y", v(_one(r.rest_y), "length")),
-        ("rest heading", v(_one(r.rest_heading), "angle")),
-        ("time to rest", v(_one(r.rest_time), "time")),
-        ("path length of the c.g.", v(_one(r.distance_travelled), "length")),
-        ("initial kinetic energy", v(_one(r.initial_kinetic_energy), "energy")),
-    ]
-    checks = [balance, compare]
-    if spec.rest_position is not None:
-        miss = np.hypot(r.rest_x - spec.rest_position[0], r.rest_y - spec.rest_position[1])
-        rest_rows += [
-            ("measured rest position x", v(spec.rest_position[0], "length")),
-            ("measured rest position y", v(spec.rest_position[1], "length")),
-            ("distance simulated to measured rest", v(_one(miss), "length")),
+class TrajectoryAdapter(Adapter):
+    def inputs(self, spec: TrajectorySpec, case: Case) -> CoreInputs:
+        where = f"analyses[{spec.name or 'trajectory'}]"
+        car = case.vehicle(spec.vehicle, location=f"{where}.vehicle")
+        missing = [
+            k for k in ("wheelbase", "track_width", "length", "width") if getattr(car, k) is None
         ]
-    if spec.rest_heading is not None:
-        dpsi = np.angle(np.exp(1j * (r.rest_heading - spec.rest_heading)))
-        rest_rows += [
-            ("measured rest heading", v(spec.rest_heading, "angle")),
-            ("heading simulated − measured", v(_one(dpsi), "angle")),
-        ]
-    rest = Table("Rest", ("quantity", spec.vehicle), tuple(rest_rows))
-    work_table = Table(
-        "Work per wheel",
-        ("wheel", "tyre sliding", "brake", "rolling resistance"),
-        tuple(
-            (
-                WHEEL_LABELS[i],
-                v(_one(r.tyre_slip_work[:, i]), "energy"),
-                v(_one(r.brake_work[:, i]), "energy"),
-                v(_one(r.rolling_work[:, i]), "energy"),
+        if missing:
+            raise CaseFileError(
+                f"vehicle {spec.vehicle!r} needs {', '.join(missing)} for a trajectory",
+                location=f"vehicles.{spec.vehicle}",
             )
-            for i in range(4)
-        ),
-    )
-    em_table = Table(
-        "Energy method on the same run-out (§11–12)",
-        ("quantity", spec.vehicle),
-        (
-            ("straight-line run-out distance", v(_one(em.distance), "length")),
-            *((f"work: {k}", v(_one(w), "energy")) for k, w in em.items.items() if np.any(w)),
-            ("work of the resistances (energy method)", v(_one(em.total), "energy")),
-            (
-                "kinetic energy just after the impact (simulated)",
+        p, q = f"analyses.{spec.name}", f"vehicles.{spec.vehicle}"
+        x = CoreInputs()
+        x.read("m1", car.mass, f"{q}.mass")
+        read_yaw_inertia(x, 1, car, spec.vehicle)
+        for key in ("wheelbase", "track_width", "length", "width"):
+            x.read(key, getattr(car, key), f"{q}.{key}")
+        for key in ("cg_to_front_axle", "cg_height", "rolling_resistance", "friction"):
+            x.read(key, getattr(spec, key), f"{p}.{key}")
+        if spec.cg_to_front is not None:
+            x.read("cg_to_front", spec.cg_to_front, f"{p}.cg_to_front")
+        _read_tyre(x, spec.tyre, case, f"{p}.tyre")
+        x.read("zone_polygons", tuple(np.asarray(z.polygon, float) for z in spec.zones))
+        for i, z in enumerate(spec.zones):
+            x.read(f"zone_friction{i}", z.friction, f"{p}.zones[{i}].friction")
+        x.read("grade", (float(spec.grade_x), float(spec.grade_y)))
+        for key in ("x", "y", "heading", "yaw_rate", "steering"):
+            x.read(key, getattr(spec, key), f"{p}.{key}")
+        if spec.velocity is None:
+            x.read("forward_velocity", spec.forward_velocity, f"{p}.forward_velocity")
+            if spec.lateral_velocity is None:
+                x.read("lateral_velocity", 0.0)
+            else:
+                x.read("lateral_velocity", spec.lateral_velocity, f"{p}.lateral_velocity")
+        else:
+            x.read("vx", spec.velocity[0], f"{p}.velocity[0]")
+            x.read("vy", spec.velocity[1], f"{p}.velocity[1]")
+        x.read("brakes", list(spec.brakes))
+        x.read("time_step", spec.time_step)
+        x.read("max_time", spec.max_time)
+        return x
+
+    def compute(self, x: CoreInputs) -> vm.TrajectoryResult:
+        vehicle = _vehicle(x)
+        tyre = _tyre(x)
+        m, wb, a = float(np.mean(x.m1)), x.wheelbase, x.cg_to_front_axle
+        static = [m * STANDARD_GRAVITY * s for s in ((wb - a) / wb / 2,) * 2 + (a / wb / 2,) * 2]
+        slips = _brake_slips(x, tyre, [float(np.mean(f)) for f in static])
+        forward, lateral = body_velocity(x)
+        state = (x.x, x.y, x.heading, forward, lateral, x.yaw_rate)
+        # one trajectory (the nominal run) keeps its time histories; draws keep rest states only
+        nominal = all(np.ndim(q) == 0 for q in state)
+        zones = tuple(
+            vm.FrictionZone(poly, x[f"zone_friction{i}"]) for i, poly in enumerate(x.zone_polygons)
+        )
+        r = vm.simulate(
+            vehicle,
+            tyre,
+            vm.Road(x.friction, zones=zones, grade=x.grade),
+            x=x.x,
+            y=x.y,
+            heading=x.heading,
+            forward_velocity=forward,
+            lateral_velocity=lateral,
+            yaw_rate=x.yaw_rate,
+            brakes=vm.Schedule.constant(np.array(slips)),
+            steering=vm.Schedule.constant(x.steering),
+            time_step=x.time_step,
+            max_time=x.max_time,
+            keep_history=nominal,
+        )
+        if r.history is not None:
+            r = dataclasses.replace(r, history=_until_rest(r.history, r.rest_time[0]))
+        return r
+
+    def checks(
+        self, spec: TrajectorySpec, case: Case, x: CoreInputs, r: vm.TrajectoryResult
+    ) -> tuple[Check, ...]:
+        lost = r.initial_kinetic_energy - r.final_kinetic_energy
+        work = r.dissipated_work + r.potential_energy_change
+        scale = np.maximum(r.initial_kinetic_energy, 1e-300)
+        em = _energy_method(x, r)
+        return (
+            Check(
+                "energy balance: kinetic energy lost = tyre + brake + rolling work + m·g·Δz",
+                bool(np.all(np.abs(lost - work) <= 1e-6 * scale)),
+                v(_one(work), "energy"),
+                v(_one(lost), "energy"),
+                "1e-6 of the initial kinetic energy",
+            ),
+            Check(
+                "energy method (§11–12) on the same run-out: work of the resistances against "
+                "the kinetic energy just after the impact",
+                None,
+                v(_one(em.total), "energy"),
                 v(_one(r.initial_kinetic_energy), "energy"),
+                "informative",
+                "equal for a straight locked-wheel skid; rotation, rolling wheels, a curved "
+                "path and load transfer make them differ",
             ),
+        )
+
+    def present(
+        self, spec: TrajectorySpec, case: Case, x: CoreInputs, r: vm.TrajectoryResult
+    ) -> AnalysisOutput:
+        scale = np.maximum(r.initial_kinetic_energy, 1e-300)
+        em = _energy_method(x, r)
+        warnings = []
+        if not np.all(r.at_rest):
+            warnings.append(f"the vehicle had not come to rest after max_time {x.max_time:g} s")
+        rest_rows = [
+            ("rest position x", v(_one(r.rest_x), "length")),
+            ("rest position y", v(_one(r.rest_y), "length")),
+            ("rest heading", v(_one(r.rest_heading), "angle")),
+            ("time to rest", v(_one(r.rest_time), "time")),
+            ("path length of the c.g.", v(_one(r.distance_travelled), "length")),
+            ("initial kinetic energy", v(_one(r.initial_kinetic_energy), "energy")),
+        ]
+        if spec.rest_position is not None:
+            miss = np.hypot(r.rest_x - spec.rest_position[0], r.rest_y - spec.rest_position[1])
+            rest_rows += [
+                ("measured rest position x", v(spec.rest_position[0], "length")),
+                ("measured rest position y", v(spec.rest_position[1], "length")),
+                ("distance simulated to measured rest", v(_one(miss), "length")),
+            ]
+        if spec.rest_heading is not None:
+            dpsi = np.angle(np.exp(1j * (r.rest_heading - spec.rest_heading)))
+            rest_rows += [
+                ("measured rest heading", v(spec.rest_heading, "angle")),
+                ("heading simulated − measured", v(_one(dpsi), "angle")),
+            ]
+        rest = Table("Rest", ("quantity", spec.vehicle), tuple(rest_rows))
+        work_table = Table(
+            "Work per wheel",
+            ("wheel", "tyre sliding", "brake", "rolling resistance"),
+            tuple(
+                (
+                    WHEEL_LABELS[i],
+                    v(_one(r.tyre_slip_work[:, i]), "energy"),
+                    v(_one(r.brake_work[:, i]), "energy"),
+                    v(_one(r.rolling_work[:, i]), "energy"),
+                )
+                for i in range(4)
+            ),
+        )
+        em_table = Table(
+            "Energy method on the same run-out (§11–12)",
+            ("quantity", spec.vehicle),
             (
-                "work done by the tyres, brakes and rolling (simulated)",
-                v(_one(r.dissipated_work), "energy"),
+                ("straight-line run-out distance", v(_one(em.distance), "length")),
+                *((f"work: {k}", v(_one(w), "energy")) for k, w in em.items.items() if np.any(w)),
+                ("work of the resistances (energy method)", v(_one(em.total), "energy")),
+                (
+                    "kinetic energy just after the impact (simulated)",
+                    v(_one(r.initial_kinetic_energy), "energy"),
+                ),
+                (
+                    "work done by the tyres, brakes and rolling (simulated)",
+                    v(_one(r.dissipated_work), "energy"),
+                ),
+                ("energy method / simulation", v(_one(em.total / scale))),
             ),
-            ("energy method / simulation", v(_one(em.total / scale))),
-        ),
-    )
-    figures = ()
-    if r.history is not None:
-        figures = _figures(spec, vehicle, r, cg_to_front)
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or f"Trajectory of {spec.vehicle} to rest",
-        result=r,
-        tables=(rest, work_table, em_table),
-        checks=tuple(checks),
-        warnings=tuple(warnings),
-        method=METHOD,
-        assumptions=ASSUMPTIONS,
-        references=REFERENCES,
-        figures=figures,
-    )
+        )
+        figures = ()
+        if r.history is not None:
+            figures = _figures(spec, _vehicle(x), r, _cg_to_front(x))
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or f"Trajectory of {spec.vehicle} to rest",
+            result=r,
+            tables=(rest, work_table, em_table),
+            checks=self.checks(spec, case, x, r),
+            warnings=tuple(warnings),
+            method=METHOD,
+            assumptions=ASSUMPTIONS,
+            references=REFERENCES,
+            figures=figures,
+        )
 
 
 def _figures(spec: TrajectorySpec, vehicle: vm.Vehicle, r, cg_to_front) -> tuple[FigureSpec, ...]:
