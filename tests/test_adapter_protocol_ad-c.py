@@ -97,13 +97,9 @@ def _rot(heading, local_x, local_y):
     )
 
 
-@pytest.mark.parametrize(
-    "type_name", ["planar_impact", "occupant_severity", "crash_test_pulse", "trajectory"]
-)
-def test_the_types_are_registered(type_name):
-    kind = analysis_type(type_name)
-    if type_name == "planar_impact":
-        assert isinstance(kind.adapter, Adapter)
+@pytest.mark.parametrize("type_name", ["planar_impact", "occupant_severity", "trajectory"])
+def test_the_types_are_adapters(type_name):
+    assert isinstance(analysis_type(type_name).adapter, Adapter)
 
 
 def test_planar_monte_carlo_is_inputs_and_compute_and_equals_the_core(monkeypatch):
@@ -232,3 +228,91 @@ def test_severity_monte_carlo_is_inputs_and_compute_and_equals_the_core(monkeypa
     np.testing.assert_allclose(mc.samples_of("sev.olc.olc"), olc.olc, rtol=1e-12)
     kinds = {s.path: s.kind for s in mc.stats}
     assert kinds["sev.olc.olc"] == "acceleration"
+
+
+TRAJECTORY = """
+title: a car from a drawn state to rest
+vehicles:
+  car:
+    mass: {uniform: {low: 1300 kg, high: 1500 kg}}
+    radius_of_gyration: {uniform: {low: 1.2 m, high: 1.4 m}}
+    wheelbase: 2.7 m
+    track_width: 1.5 m
+    length: 4.5 m
+    width: 1.8 m
+analyses:
+  - type: trajectory
+    name: run
+    vehicle: car
+    tyre:
+      model: linear
+      cornering_stiffness_coefficient: 16
+      longitudinal_stiffness_coefficient: 20
+      lateral_friction_ratio: 1.0
+    cg_to_front_axle: 1.2 m
+    cg_height: 0.55 m
+    friction: {uniform: {low: 0.5, high: 0.8}}
+    heading: "10 deg"
+    velocity: [{uniform: {low: "10 m/s", high: "14 m/s"}}, "2 m/s"]
+    yaw_rate: {uniform: {low: "-1 rad/s", high: "1 rad/s"}}
+    brakes: [locked]
+    time_step: 5 ms
+"""
+
+
+def test_trajectory_monte_carlo_is_inputs_and_compute_and_equals_the_core(monkeypatch):
+    from crashrecon.core import tyres
+    from crashrecon.core import vehicle_motion as vm
+
+    adapter_cls = type(analysis_type("trajectory").adapter)
+    assert isinstance(analysis_type("trajectory").adapter, Adapter)
+    mc = _counting_mc(monkeypatch, adapter_cls, TRAJECTORY, 6)
+    i = mc.inputs
+    m, k = i["vehicles.car.mass"], i["vehicles.car.radius_of_gyration"]
+    car = vm.Vehicle(
+        mass=m,
+        yaw_inertia=m * k * k,
+        wheelbase=2.7,
+        cg_to_front_axle=1.2,
+        front_track=1.5,
+        rear_track=1.5,
+        cg_height=0.55,
+        length=4.5,
+        width=1.8,
+        cg_to_front=1.2 + 0.5 * (4.5 - 2.7),
+        rolling_resistance=0.0,
+    )
+    tyre = tyres.LinearTyre(16.0, 20.0, 1.0)
+    h = np.radians(10.0)
+    vx, vy = i["analyses.run.velocity[0]"], 2.0
+    direct = vm.simulate(
+        car,
+        tyre,
+        vm.Road(i["analyses.run.friction"]),
+        heading=h,
+        forward_velocity=vx * np.cos(h) + vy * np.sin(h),
+        lateral_velocity=-vx * np.sin(h) + vy * np.cos(h),
+        yaw_rate=i["analyses.run.yaw_rate"],
+        brakes=vm.Schedule.constant(np.array([-1.0] * 4)),  # locked wheels: slip −1
+        steering=vm.Schedule.constant(0.0),
+        time_step=0.005,
+        max_time=load_case_text(TRAJECTORY).analyses[0].max_time,
+    )
+    for field in ("rest_x", "rest_y", "rest_heading", "initial_kinetic_energy"):
+        np.testing.assert_allclose(
+            mc.samples_of(f"run.{field}"), getattr(direct, field), rtol=1e-12, atol=1e-12
+        )
+
+
+def test_a_drawn_tyre_coefficient_is_refused_in_one_line():
+    # the core's tyre models take one value per coefficient (not draws)
+    from crashrecon.errors import CaseFileError
+
+    text = TRAJECTORY.replace(
+        "cornering_stiffness_coefficient: 16",
+        "cornering_stiffness_coefficient: {uniform: {low: 14, high: 18}}",
+    )
+    with pytest.raises(
+        CaseFileError, match=r"tyre\.cornering_stiffness_coefficient of trajectory"
+    ):
+        unc.run_monte_carlo(load_case_text(text), 4, seed=1, sensitivity=None)

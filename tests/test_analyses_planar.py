@@ -65,12 +65,8 @@ def test_seed_s10_example_paper_method_equals_full_impact():
     paper = out["paper-iterated"].result
     full = out["full-impact"].result.impact
     assert paper.paper.converged and paper.paper.iterations > 0
-    np.testing.assert_allclose(
-        paper.impact.vehicle1.velocity_after, full.vehicle1.velocity_after
-    )
-    np.testing.assert_allclose(
-        paper.impact.vehicle2.yaw_rate_after, full.vehicle2.yaw_rate_after
-    )
+    np.testing.assert_allclose(paper.impact.vehicle1.velocity_after, full.vehicle1.velocity_after)
+    np.testing.assert_allclose(paper.impact.vehicle2.yaw_rate_after, full.vehicle2.yaw_rate_after)
     assert paper.impact.energy_loss == pytest.approx(full.energy_loss, rel=1e-9)
     # Both impulses eccentric (§10): both vehicles turn.
     assert abs(full.vehicle1.yaw_rate_after) > 0.1 and abs(full.vehicle2.yaw_rate_after) > 0.1
@@ -233,9 +229,7 @@ def test_counts_and_flags_are_shown_as_integers_and_words():
     (iterations,) = _rows(
         s9["paper-procedure"], "The paper's procedure: assumed impulse direction"
     )["direction updates (iterations)"]
-    assert (
-        type(iterations) is int and iterations == s9["paper-procedure"].result.paper.iterations
-    )
+    assert type(iterations) is int and iterations == s9["paper-procedure"].result.paper.iterations
     slide = _out("planar-sideswipe-sliding")["sideswipe"]
     (sliding,) = _rows(slide, "Impact")["sliding impact (no: full impact)"]
     assert format_cell(sliding, "si") == "yes"

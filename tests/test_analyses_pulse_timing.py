@@ -326,7 +326,7 @@ def test_severity_of_nhtsa_10146_is_the_occupant_severity_analysis(shipped_data)
     (theirs,) = run_case(case)
     for key, field in (("asi", "asi"), ("thiv", "thiv"), ("olc", "olc")):
         assert getattr(mine[key], field) == pytest.approx(
-            getattr(theirs.result[key], field), rel=1e-9
+            getattr(getattr(theirs.result, key), field), rel=1e-9
         )
 
 

@@ -254,17 +254,18 @@ class TrajectorySpec(AnalysisSpec):
         return self
 
 
-def _read_tyre(x: CoreInputs, t, case: Case, path: str = "") -> None:
-    """Step (a) for a tyre spec ``t`` (read at ``path``): a linear tyre's coefficients
-    with their paths; a TM-Easy example or a .tir file as the core's model (a file is
-    read once, here)."""
+def _read_tyre(x: CoreInputs, t, case: Case) -> None:
+    """Step (a) for a tyre spec ``t``: a linear tyre's coefficients; a TM-Easy example
+    or a .tir file as the core's model (a file is read once, here). The core's tyre
+    models take one value per coefficient, not draws: read without their paths, a
+    distribution on them is refused in Monte Carlo with one line."""
     if isinstance(t, LinearTyreSpec):
         for key in (
             "cornering_stiffness_coefficient",
             "longitudinal_stiffness_coefficient",
             "lateral_friction_ratio",
         ):
-            x.read(f"tyre.{key}", getattr(t, key), f"{path}.{key}" if path else None)
+            x.read(f"tyre.{key}", getattr(t, key))
         return
     if isinstance(t, TMEasyExampleSpec):
         x.read("tyre", tyres.TMEasyTyre.example_passenger_car())
@@ -426,7 +427,7 @@ class TrajectoryAdapter(Adapter):
             x.read(key, getattr(spec, key), f"{p}.{key}")
         if spec.cg_to_front is not None:
             x.read("cg_to_front", spec.cg_to_front, f"{p}.cg_to_front")
-        _read_tyre(x, spec.tyre, case, f"{p}.tyre")
+        _read_tyre(x, spec.tyre, case)
         x.read("zone_polygons", tuple(np.asarray(z.polygon, float) for z in spec.zones))
         for i, z in enumerate(spec.zones):
             x.read(f"zone_friction{i}", z.friction, f"{p}.zones[{i}].friction")
