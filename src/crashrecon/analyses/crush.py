@@ -911,43 +911,6 @@ def _column(values: list[Any]) -> np.ndarray:
 _TEST_VALUES = ("mass", "speed", "damage_width", "average_crush", "restitution")
 
 
-@dataclasses.dataclass(frozen=True)
-class StiffnessCoefficients(crush.StiffnessCoefficients):
-    # the base's docstring: its Attributes document the outputs
-    __doc__ = crush.StiffnessCoefficients.__doc__
-
-    field_kinds = MappingProxyType(
-        {
-            "stiffness_a": "force_per_width",
-            "stiffness_b": "stiffness_per_width",
-            "stiffness_g": "force",
-            "no_damage_speed": "speed",
-            "crush_slope": "angular_frequency",
-            "mass": "mass",
-            "damage_width": "length",
-        }
-    )
-
-
-@dataclasses.dataclass(frozen=True)
-class StiffnessFit(crush.StiffnessFit):
-    # the base's docstring: its Attributes document the outputs
-    __doc__ = crush.StiffnessFit.__doc__
-
-    field_kinds = MappingProxyType(
-        {**crush.StiffnessFit.field_kinds, "r_squared": "dimensionless"}
-    )
-
-    @classmethod
-    def of(cls, fit: crush.StiffnessFit) -> StiffnessFit:
-        fields = {f.name: getattr(fit, f.name) for f in dataclasses.fields(fit)}
-        c = fit.coefficients
-        coefficients = StiffnessCoefficients(
-            **{f.name: getattr(c, f.name) for f in dataclasses.fields(c)}
-        )
-        return cls(**{**fields, "coefficients": coefficients})
-
-
 @register_analysis(
     "crush_stiffness_fit",
     StiffnessFitSpec,
@@ -971,7 +934,7 @@ class StiffnessFitAdapter(Adapter):
         x.read("no_damage_speed", value, None if value is None else f"{p}.no_damage_speed")
         return x
 
-    def compute(self, x: CoreInputs) -> StiffnessFit:
+    def compute(self, x: CoreInputs) -> crush.StiffnessFit:
         tests = range(x.tests)
 
         def mean_crush(i: int) -> Any:
@@ -981,7 +944,7 @@ class StiffnessFitAdapter(Adapter):
                 _column([x[f"{i}.crush_profile[{k}]"] for k in range(x[f"{i}.points"])])
             )
 
-        fit = crush.fit_stiffness(
+        return crush.fit_stiffness(
             _column([x[f"{i}.mass"] for i in tests]),
             _column([x[f"{i}.speed"] for i in tests]),
             _column([mean_crush(i) for i in tests]),
@@ -989,7 +952,6 @@ class StiffnessFitAdapter(Adapter):
             no_damage_speed=x.no_damage_speed,
             restitution=_column([x[f"{i}.restitution"] for i in tests]),
         )
-        return StiffnessFit.of(fit)
 
     def checks(
         self, spec: StiffnessFitSpec, case: Case, x: CoreInputs, fit: crush.StiffnessFit

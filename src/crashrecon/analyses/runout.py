@@ -353,50 +353,13 @@ class _ByName:
 
 
 @dataclasses.dataclass(frozen=True)
-class Work(runout.RunoutWork):
-    # the base's docstring: its Attributes document the outputs
-    __doc__ = runout.RunoutWork.__doc__
-
-    field_kinds = MappingProxyType(
-        {
-            **dict.fromkeys(("sideslip", "rolling", "rotation", "braking", "grade"), "energy"),
-            **dict.fromkeys(("kerb", "drag", "total"), "energy"),
-            "distance": "length",
-        }
-    )
-
-    @classmethod
-    def of(cls, work: runout.RunoutWork) -> Work:
-        return cls(**{f.name: getattr(work, f.name) for f in dataclasses.fields(work)})
-
-
-@dataclasses.dataclass(frozen=True)
-class CollisionBalance(runout.CollisionEnergyBalance):
-    # the base's docstring: its Attributes document the outputs
-    __doc__ = runout.CollisionEnergyBalance.__doc__
-
-    field_kinds = MappingProxyType(
-        dict.fromkeys(
-            (
-                "initial_energy",
-                "post_impact_energy",
-                "deformation_energy",
-                "runout_energy",
-                "deformation_energy_from_runout",
-            ),
-            "energy",
-        )
-    )
-
-
-@dataclasses.dataclass(frozen=True)
 class ModelRunout(_ByName, Result):
     """The run-out under the rotation work model not chosen (the report shows both):
     its itemised work (J) and the speed just after the impact it gives (m/s)."""
 
     field_kinds = MappingProxyType({"speed_from_runout": "speed"})
 
-    work: Work
+    work: runout.RunoutWork
     speed_from_runout: Any
 
 
@@ -427,7 +390,7 @@ class VehicleBalance(_ByName, Result):
         {"speed_from_runout": "speed", "runout_energy": "energy", "predicted_distance": "length"}
     )
 
-    work: Work
+    work: runout.RunoutWork
     speed_from_runout: Any
     runout_energy: Any
     reconciliation: runout.EnergyReconciliation | None
@@ -464,7 +427,7 @@ class _Run:
 
 class RunoutBalance(dict):
     """The balance's result: ``{vehicle name: VehicleBalance, …, "collision":
-    CollisionBalance}`` (the JSON paths ``<name>.<vehicle>.…``), read-only; ``runs``
+    CollisionEnergyBalance}`` (the JSON paths ``<name>.<vehicle>.…``), read-only; ``runs``
     holds per vehicle what the checks and tables use besides."""
 
     def __init__(self, items: dict[str, Any], runs: tuple[_Run, ...]) -> None:
@@ -686,7 +649,7 @@ def _work_speed(x: CoreInputs, j: int, work_mass: Any, segs: tuple, gyration: An
     speed = runout.post_impact_speed(
         work.total + 0.5 * m * end_speed**2, m, x[f"{j}.yaw_rate_after"], gyration
     )
-    return ModelRunout(Work.of(work), speed)
+    return ModelRunout(work, speed)
 
 
 def _vehicle(x: CoreInputs, j: int, model: str) -> tuple[VehicleBalance, _Run]:
@@ -736,7 +699,7 @@ def _vehicle(x: CoreInputs, j: int, model: str) -> tuple[VehicleBalance, _Run]:
             predicted = runout.runout_distance(
                 np.sqrt(2.0 * impact / work_mass), work_mass, segs
             ).distance
-    balance = VehicleBalance(Work.of(back.work), v_back, energy, rec, predicted, slide, **others)
+    balance = VehicleBalance(back.work, v_back, energy, rec, predicted, slide, **others)
     run = _Run(
         name,
         m,
@@ -841,9 +804,7 @@ class RunoutEnergyBalanceAdapter(Adapter):
                 [run.impact_energy for _, run in pairs],
                 [bal.runout_energy for bal, _ in pairs],
             )
-            items["collision"] = CollisionBalance(
-                **{f.name: getattr(c, f.name) for f in dataclasses.fields(c)}
-            )
+            items["collision"] = c
         return RunoutBalance(items, tuple(run for _, run in pairs))
 
     def checks(

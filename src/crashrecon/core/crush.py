@@ -291,6 +291,18 @@ class StiffnessCoefficients(Result):
         m.
     """
 
+    field_kinds = MappingProxyType(
+        {
+            "stiffness_a": "force_per_width",
+            "stiffness_b": "stiffness_per_width",
+            "stiffness_g": "force",
+            "no_damage_speed": "speed",
+            "crush_slope": "angular_frequency",
+            "mass": "mass",
+            "damage_width": "length",
+        }
+    )
+
     stiffness_a: Array
     stiffness_b: Array
     stiffness_g: Array
@@ -454,6 +466,7 @@ class StiffnessFit(Result):
             "residuals": "speed",
             "n_tests": "dimensionless",
             "degrees_of_freedom": "dimensionless",
+            "r_squared": "dimensionless",
         }
     )
 

@@ -487,6 +487,19 @@ class CollisionEnergyBalance(Result):
         Per vehicle, in the order given: impact against run-out energy.
     """
 
+    field_kinds = MappingProxyType(
+        dict.fromkeys(
+            (
+                "initial_energy",
+                "post_impact_energy",
+                "deformation_energy",
+                "runout_energy",
+                "deformation_energy_from_runout",
+            ),
+            "energy",
+        )
+    )
+
     initial_energy: Array
     post_impact_energy: Array
     deformation_energy: Array

@@ -41,6 +41,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -527,6 +528,16 @@ class RunoutWork(Result):
     distance
         Path length travelled, m.
     """
+
+    field_kinds = MappingProxyType(
+        {
+            **dict.fromkeys(
+                ("sideslip", "rolling", "rotation", "braking", "grade", "kerb", "drag", "total"),
+                "energy",
+            ),
+            "distance": "length",
+        }
+    )
 
     sideslip: Array
     rolling: Array
