@@ -14,6 +14,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import flag_cell, parsed_already, quantity_kind_of, v
 from crashrecon.case import AnalysisSpec, Case, StrictModel, _quantity_validator, register_analysis
 from crashrecon.core import agreement as core
@@ -106,17 +107,28 @@ class CompareSpec(AnalysisSpec):
         return self
 
 
-def _uncertainty(e: Estimate) -> Any:
-    value = np.asarray(e.value, dtype=float)
+def _read_uncertainty(x: CoreInputs, i: int, e: Estimate, p: str) -> None:
+    """(a) for estimate ``i``: its standard uncertainty, or its tolerance (``how{i}``
+    relative or absolute, ``tol{i}`` the bound), or the EDR default tolerance."""
     tol = e.tolerance
     if tol is None and e.standard_uncertainty is None and e.edr is not None:
-        tol = EDR_TOLERANCE[e.edr]
-    if tol is not None:
-        how, t = tol
-        bound = np.abs(value) * t if how == "relative" else np.asarray(t, dtype=float)
+        x.read(f"how{i}", EDR_TOLERANCE[e.edr][0])
+        x.read(f"tol{i}", EDR_TOLERANCE[e.edr][1])  # 49 CFR 563: a constant, no input
+    elif tol is not None:
+        x.read(f"how{i}", tol[0])
+        x.read(f"tol{i}", tol[1], f"{p}.tolerance[1]")
+    elif e.standard_uncertainty is not None:
+        x.read(f"u{i}", e.standard_uncertainty, f"{p}.standard_uncertainty")
+
+
+def _uncertainty(x: CoreInputs, i: int, value: np.ndarray) -> Any:
+    """(b): the standard uncertainty of estimate ``i`` from what (a) read."""
+    if f"tol{i}" in x:
+        t = x[f"tol{i}"]
+        bound = np.abs(value) * t if x[f"how{i}"] == "relative" else np.asarray(t, dtype=float)
         return core.tolerance_to_standard_uncertainty(bound)
-    if e.standard_uncertainty is not None:
-        return np.asarray(e.standard_uncertainty, dtype=float)
+    if f"u{i}" in x:
+        return np.asarray(x[f"u{i}"], dtype=float)
     return np.zeros_like(value)
 
 
@@ -139,56 +151,81 @@ def _verdict(r: core.Agreement, pair: int) -> bool:
 
 
 @register_analysis("compare", CompareSpec, "Agreement of several estimates of one quantity")
-def run_compare(spec: CompareSpec, case: Case) -> AnalysisOutput:
-    values = [np.asarray(e.value, dtype=float) for e in spec.estimates]
-    shape = np.broadcast_shapes(*(x.shape for x in values))
-    x = np.stack([np.broadcast_to(a, shape) for a in values])
-    u = np.stack([np.broadcast_to(_uncertainty(e), shape) for e in spec.estimates])
-    if u.dtype == object:  # pragma: no cover - defensive
-        raise CaseFileError("uncertainties must be numbers", location=f"analyses.{spec.name}")
-    r = core.agreement(x, u, spec.coverage)
-    kind = spec.kind
-    pct = f"{spec.coverage:.0%}"
-    rows = tuple(
-        (
-            e.label,
-            v(r.values[i], kind),
-            v(r.standard_uncertainties[i], kind),
-            v(r.low[i], kind),
-            v(r.high[i], kind),
-            _how(e),
-        )
-        for i, e in enumerate(spec.estimates)
-    )
-    pair_rows = tuple(
-        (
-            f"{spec.estimates[i].label} vs {spec.estimates[j].label}",
-            v(r.differences[p], kind),
-            v(r.combined_uncertainties[p], kind),
-            v(r.normalised_differences[p], "dimensionless"),
-            flag_cell(r.agree[p]),
-        )
-        for p, (i, j) in enumerate(r.pairs)
-    )
-    checks = tuple(
-        Check(
-            f"{spec.estimates[i].label} and {spec.estimates[j].label} agree within {pct}",
-            _verdict(r, p),
-            v(r.normalised_differences[p], "dimensionless"),
-            v(r.coverage_factor, "dimensionless"),
-            f"|difference| / combined uncertainty <= k = {r.coverage_factor:.3f}"
-            + (
-                ""
-                if np.ndim(r.agree[p]) == 0
-                else "; over the draws: 0 inside the difference's interval"
-            ),
-            "estimates that disagree beyond their combined uncertainty contradict each other: "
-            "one of the methods' inputs or assumptions is wrong",
-            over_draws="distribution",  # over draws: zero inside the difference's interval
-        )
-        for p, (i, j) in enumerate(r.pairs)
-    )
+class CompareAdapter(Adapter):
+    def inputs(self, spec: CompareSpec, case: Case) -> CoreInputs:
+        x = CoreInputs()
+        x.read("name", spec.name)  # for the error message only
+        x.read("count", len(spec.estimates))
+        for i, e in enumerate(spec.estimates):
+            p = f"analyses.{spec.name}.estimates[{i}]"
+            x.read(f"value{i}", e.value, f"{p}.value")
+            _read_uncertainty(x, i, e, p)
+        x.read("coverage", spec.coverage)  # a plain number: never a distribution
+        return x
 
+    def compute(self, x: CoreInputs) -> core.Agreement:
+        values = [np.asarray(x[f"value{i}"], dtype=float) for i in range(x.count)]
+        shape = np.broadcast_shapes(*(a.shape for a in values))
+        stacked = np.stack([np.broadcast_to(a, shape) for a in values])
+        u = np.stack([np.broadcast_to(_uncertainty(x, i, a), shape) for i, a in enumerate(values)])
+        if u.dtype == object:  # pragma: no cover - defensive
+            raise CaseFileError("uncertainties must be numbers", location=f"analyses.{x.name}")
+        return core.agreement(stacked, u, x.coverage)
+
+    def checks(
+        self, spec: CompareSpec, case: Case, x: CoreInputs, r: core.Agreement
+    ) -> tuple[Check, ...]:
+        pct = f"{spec.coverage:.0%}"
+        return tuple(
+            Check(
+                f"{spec.estimates[i].label} and {spec.estimates[j].label} agree within {pct}",
+                _verdict(r, p),
+                v(r.normalised_differences[p], "dimensionless"),
+                v(r.coverage_factor, "dimensionless"),
+                f"|difference| / combined uncertainty <= k = {r.coverage_factor:.3f}"
+                + (
+                    ""
+                    if np.ndim(r.agree[p]) == 0
+                    else "; over the draws: 0 inside the difference's interval"
+                ),
+                "estimates that disagree beyond their combined uncertainty contradict each "
+                "other: one of the methods' inputs or assumptions is wrong",
+                over_draws="distribution",  # over draws: zero inside the difference's interval
+            )
+            for p, (i, j) in enumerate(r.pairs)
+        )
+
+    def present(
+        self, spec: CompareSpec, case: Case, x: CoreInputs, r: core.Agreement
+    ) -> AnalysisOutput:
+        kind = spec.kind
+        pct = f"{spec.coverage:.0%}"
+        rows = tuple(
+            (
+                e.label,
+                v(r.values[i], kind),
+                v(r.standard_uncertainties[i], kind),
+                v(r.low[i], kind),
+                v(r.high[i], kind),
+                _how(e),
+            )
+            for i, e in enumerate(spec.estimates)
+        )
+        pair_rows = tuple(
+            (
+                f"{spec.estimates[i].label} vs {spec.estimates[j].label}",
+                v(r.differences[p], kind),
+                v(r.combined_uncertainties[p], kind),
+                v(r.normalised_differences[p], "dimensionless"),
+                flag_cell(r.agree[p]),
+            )
+            for p, (i, j) in enumerate(r.pairs)
+        )
+        checks = self.checks(spec, case, x, r)
+        return _output(spec, r, rows, pair_rows, checks, pct)
+
+
+def _output(spec: CompareSpec, r: core.Agreement, rows, pair_rows, checks, pct) -> AnalysisOutput:
     def draw(units: str, r=r, spec=spec):
         from crashrecon.plots.compare import intervals
 

@@ -14,6 +14,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import v
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import pedestrian
@@ -157,24 +158,9 @@ class PedestrianThrowSpec(AnalysisSpec):
         return self
 
 
-def _vehicle_speed(spec: PedestrianThrowSpec, case: Case, launch: Any) -> Any:
-    if spec.vehicle is None:
-        return launch
-    return pedestrian.vehicle_speed_from_launch(
-        launch, case.vehicle(spec.vehicle).mass, spec.body_mass
-    )
-
-
-@register_analysis(
-    TYPE,
-    PedestrianThrowSpec,
-    "Pedestrian/cyclist throw: impact speed by Searle, Collins and empirical fits",
-)
-def run_pedestrian_throw(spec: PedestrianThrowSpec, case: Case) -> AnalysisOutput:
-    s, mu, h = spec.throw_distance, spec.friction, spec.launch_height
-    bounds = pedestrian.searle_speed_bounds(s, mu, h)
-    collins = pedestrian.collins_speed(s, mu, h)
-    result: dict[str, Any] = {"searle": bounds, "collins_speed": collins}
+def _models(x: CoreInputs, r: dict[str, Any]) -> list[tuple[str, str, Any, str]]:
+    """The speed rows in the order shown: ``(key, label, launch speed, basis)``."""
+    bounds = r["searle"]
     models: list[tuple[str, str, Any, str]] = [
         ("searle_min", "Searle minimum (tan θ = μ)", bounds.speed_min, "launch angle arctan μ"),
         (
@@ -184,108 +170,168 @@ def run_pedestrian_throw(spec: PedestrianThrowSpec, case: Case) -> AnalysisOutpu
             "horizontal launch, landing impulse",
         ),
     ]
-    if spec.launch_angle is not None:
-        at = pedestrian.searle_speed(s, mu, spec.launch_angle, h)
-        result["searle_speed"] = at
-        models.append(("searle", "Searle at the given launch angle", at, "θ as given"))
+    if "searle_speed" in r:
+        models.append(
+            ("searle", "Searle at the given launch angle", r["searle_speed"], "θ as given")
+        )
     collins_row = (
         "collins",
         "Collins (forward projection)",
-        collins,
+        r["collins_speed"],
         "horizontal launch, no landing impulse",
     )
-    if spec.trajectory == "forward_projection":
+    if x.trajectory == "forward_projection":
         models.insert(0, collins_row)
     else:
         models.append(collins_row)
-    fits = []
-    for i, f in enumerate(spec.fits):
-        try:
-            fit = f.core()
-        except UnitError as exc:  # a unit string that does not parse
-            raise CaseFileError(str(exc), location=f"analyses.{spec.name}.fits[{i}]") from None
-        r = fit.speed(s, spec.fit_residual)
-        fits.append((fit, r))
-        result[f"fit_{f.name}"] = r
+    for fit in x.fits:
         lo, hi = fit.throw_distance_range
         models.append(
             (
-                f"fit_{f.name}",
-                f"{f.name} (empirical)",
-                r.speed,
-                f"σ as published; data {lo:g}–{hi:g} m; {f.source}",
+                f"fit_{fit.name}",
+                f"{fit.name} (empirical)",
+                r[f"fit_{fit.name}"].speed,
+                f"σ as published; data {lo:g}–{hi:g} m; {fit.source}",
             )
         )
-    vehicle_speed = {key: _vehicle_speed(spec, case, launch) for key, _, launch, _ in models}
-    result["vehicle_speed"] = vehicle_speed
-    rows = [
-        (label, v(launch, "speed"), v(vehicle_speed[key], "speed"), note)
-        for key, label, launch, note in models
-    ]
+    return models
 
-    # Round trips: each closed-form speed thrown forward lands at the given distance.
-    checks = []
-    for label, launch, angle, impulse in (
-        ("Searle minimum", bounds.speed_min, bounds.angle_of_min, True),
-        ("Searle maximum", bounds.speed_max, 0.0, True),
-        ("Collins", collins, 0.0, False),
-    ):
-        back = pedestrian.throw_distance(launch, mu, angle, h, landing_impulse=impulse)
-        checks.append(
-            Check(
-                f"{label}: the forward throw lands at the given distance",
-                bool(np.allclose(back, s, rtol=1e-9)),
-                v(back, "length"),
-                v(s, "length"),
-                "1e-9 relative",
-                "flight, landing and slide computed forward from the speed",
+
+@register_analysis(
+    TYPE,
+    PedestrianThrowSpec,
+    "Pedestrian/cyclist throw: impact speed by Searle, Collins and empirical fits",
+)
+class PedestrianThrowAdapter(Adapter):
+    def inputs(self, spec: PedestrianThrowSpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        x.read("throw_distance", spec.throw_distance, f"{p}.throw_distance")
+        x.read("friction", spec.friction, f"{p}.friction")
+        x.read("launch_height", spec.launch_height, f"{p}.launch_height")
+        if spec.launch_angle is not None:
+            x.read("launch_angle", spec.launch_angle, f"{p}.launch_angle")
+        if spec.vehicle is not None:
+            x.read(
+                "vehicle_mass", case.vehicle(spec.vehicle).mass, f"vehicles.{spec.vehicle}.mass"
             )
+            x.read("body_mass", spec.body_mass, f"{p}.body_mass")
+        # the fits are published constants (their validator refuses distributions)
+        fits = []
+        for i, f in enumerate(spec.fits):
+            try:
+                fits.append(f.core())
+            except UnitError as exc:  # a unit string that does not parse
+                raise CaseFileError(str(exc), location=f"{p}.fits[{i}]") from None
+        x.read("fits", tuple(fits))
+        x.read("fit_residual", spec.fit_residual, f"{p}.fit_residual")
+        x.read("trajectory", spec.trajectory)  # a label: which model leads
+        return x
+
+    def compute(self, x: CoreInputs) -> dict[str, Any]:
+        """The models' results by name (the JSON's keys, some only when their input is
+        given, ``fit_<name>`` per fit), and ``vehicle_speed`` by model."""
+        s, mu, h = x.throw_distance, x.friction, x.launch_height
+        bounds = pedestrian.searle_speed_bounds(s, mu, h)
+        collins = pedestrian.collins_speed(s, mu, h)
+        result: dict[str, Any] = {"searle": bounds, "collins_speed": collins}
+        if "launch_angle" in x:
+            result["searle_speed"] = pedestrian.searle_speed(s, mu, x.launch_angle, h)
+        for fit in x.fits:
+            result[f"fit_{fit.name}"] = fit.speed(s, x.fit_residual)
+        speeds = {}
+        for key, _, launch, _ in _models(x, result):
+            speeds[key] = launch
+            if "vehicle_mass" in x:
+                speeds[key] = pedestrian.vehicle_speed_from_launch(
+                    launch, x.vehicle_mass, x.body_mass
+                )
+        result["vehicle_speed"] = speeds
+        return result
+
+    def checks(
+        self, spec: PedestrianThrowSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> tuple[Check, ...]:
+        s, mu, h = x.throw_distance, x.friction, x.launch_height
+        bounds, collins = result["searle"], result["collins_speed"]
+        # Round trips: each closed-form speed thrown forward lands at the given distance.
+        checks = []
+        for label, launch, angle, impulse in (
+            ("Searle minimum", bounds.speed_min, bounds.angle_of_min, True),
+            ("Searle maximum", bounds.speed_max, 0.0, True),
+            ("Collins", collins, 0.0, False),
+        ):
+            back = pedestrian.throw_distance(launch, mu, angle, h, landing_impulse=impulse)
+            checks.append(
+                Check(
+                    f"{label}: the forward throw lands at the given distance",
+                    bool(np.allclose(back, s, rtol=1e-9)),
+                    v(back, "length"),
+                    v(s, "length"),
+                    "1e-9 relative",
+                    "flight, landing and slide computed forward from the speed",
+                )
+            )
+        return tuple(checks)
+
+    def present(
+        self, spec: PedestrianThrowSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> AnalysisOutput:
+        s, mu, h = x.throw_distance, x.friction, x.launch_height
+        bounds, collins = result["searle"], result["collins_speed"]
+        vehicle_speed = result["vehicle_speed"]
+        rows = [
+            (label, v(launch, "speed"), v(vehicle_speed[key], "speed"), note)
+            for key, label, launch, note in _models(x, result)
+        ]
+        checks = self.checks(spec, case, x, result)
+        warnings = []
+        if spec.trajectory == "wrap" and spec.launch_angle is None:
+            warnings.append(
+                "wrap trajectory without a launch angle: the speed lies between Searle's minimum and "
+                "maximum; give launch_angle (or a distribution of it) to narrow it"
+            )
+        body = "cyclist" if spec.body == "cyclist" else "pedestrian"
+        tables = (
+            Table(
+                f"Impact speed from a {body}'s throw of the given distance ({spec.trajectory.replace('_', ' ')})",
+                ("model", "launch speed", "vehicle speed", "basis"),
+                tuple(rows),
+                note="Vehicle speed = launch speed unless vehicle and body_mass are given.",
+            ),
         )
-    warnings = []
-    if spec.trajectory == "wrap" and spec.launch_angle is None:
-        warnings.append(
-            "wrap trajectory without a launch angle: the speed lies between Searle's minimum and "
-            "maximum; give launch_angle (or a distribution of it) to narrow it"
+        traj = {
+            "searle_min": pedestrian.throw_trajectory(
+                bounds.speed_min, mu, bounds.angle_of_min, h
+            ),
+            "searle_max": pedestrian.throw_trajectory(bounds.speed_max, mu, 0.0, h),
+            "collins": pedestrian.throw_trajectory(collins, mu, 0.0, h, landing_impulse=False),
+        }
+        figures = (
+            FigureSpec(
+                "trajectories",
+                "Throw trajectories of the particle models",
+                lambda units: _plot_trajectories(traj, s, units),
+            ),
+            FigureSpec(
+                "speeds",
+                "Impact speed by model",
+                lambda units: _plot_speeds(rows, units),
+            ),
         )
-    body = "cyclist" if spec.body == "cyclist" else "pedestrian"
-    tables = (
-        Table(
-            f"Impact speed from a {body}'s throw of the given distance ({spec.trajectory.replace('_', ' ')})",
-            ("model", "launch speed", "vehicle speed", "basis"),
-            tuple(rows),
-            note="Vehicle speed = launch speed unless vehicle and body_mass are given.",
-        ),
-    )
-    traj = {
-        "searle_min": pedestrian.throw_trajectory(bounds.speed_min, mu, bounds.angle_of_min, h),
-        "searle_max": pedestrian.throw_trajectory(bounds.speed_max, mu, 0.0, h),
-        "collins": pedestrian.throw_trajectory(collins, mu, 0.0, h, landing_impulse=False),
-    }
-    figures = (
-        FigureSpec(
-            "trajectories",
-            "Throw trajectories of the particle models",
-            lambda units: _plot_trajectories(traj, s, units),
-        ),
-        FigureSpec(
-            "speeds",
-            "Impact speed by model",
-            lambda units: _plot_speeds(rows, units),
-        ),
-    )
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or f"{body.capitalize()} throw of {float(np.mean(s)):.3g} m",
-        result=result,
-        tables=tables,
-        checks=tuple(checks),
-        warnings=tuple(warnings),
-        method=METHOD,
-        assumptions=ASSUMPTIONS,
-        references=REFERENCES + tuple(f.source for f, _ in fits),
-        figures=figures,
-    )
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or f"{body.capitalize()} throw of {float(np.mean(s)):.3g} m",
+            result=result,
+            tables=tables,
+            checks=tuple(checks),
+            warnings=tuple(warnings),
+            method=METHOD,
+            assumptions=ASSUMPTIONS,
+            references=REFERENCES + tuple(f.source for f in x.fits),
+            figures=figures,
+        )
 
 
 def _plot_trajectories(traj, s, units):
