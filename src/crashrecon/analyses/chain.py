@@ -20,8 +20,9 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import no_impact_warnings, v
-from crashrecon.analyses.springs import CrushSpring
+from crashrecon.analyses.springs import CrushSpring, crush_law
 from crashrecon.case import AnalysisSpec, Case, Quantity, register_analysis
 from crashrecon.core import chain, springs
 from crashrecon.errors import InputError
@@ -104,6 +105,32 @@ class _Line(AnalysisSpec):
 
     def speeds(self) -> list[Any]:
         return [*self.velocities, *([0.0] if self.wall else [])]
+
+    def read_line(self, case: Case) -> CoreInputs:
+        """(a) for the line: ``labels``, ``masses`` ``m{i}`` and ``velocities`` ``v{i}``, rear
+        first, each with its path (a barrier: ``inf`` and 0, no path)."""
+        x = CoreInputs()
+        x.read("labels", tuple(self.labels()))
+        for i, name in enumerate(self.vehicles):
+            x.read(f"m{i}", case.vehicle(name).mass, f"vehicles.{name}.mass")
+            x.read(f"v{i}", self.velocities[i], f"analyses.{self.name}.velocities[{i}]")
+        if self.wall:
+            x.read(f"m{len(self.vehicles)}", math.inf)
+            x.read(f"v{len(self.vehicles)}", 0.0)
+        return x
+
+
+def _masses(x: CoreInputs) -> list[Any]:
+    return [x[f"m{i}"] for i in range(len(x.labels))]
+
+
+def _speeds(x: CoreInputs) -> list[Any]:
+    return [x[f"v{i}"] for i in range(len(x.labels))]
+
+
+def _result(labels: tuple[str, ...], r: chain.ChainCollision) -> dict[str, Any]:
+    """The chain's result and each body's, by name (the JSON's ``<name>.<vehicle>.…``)."""
+    return {"chain": r, **{name: r.vehicle(i) for i, name in enumerate(labels)}}
 
 
 def _stack(values: list[Any]) -> np.ndarray:
@@ -262,26 +289,15 @@ class ChainSpringSpec(_Line):
             raise ValueError("wall_crush needs wall: true")
         return self
 
-    def laws(self, masses: list[Any]) -> list[tuple[springs.CrushLaw, springs.CrushLaw]]:
-        labels = self.labels()
-        out = []
-        for j in range(len(labels) - 1):
-            a, b = labels[j], labels[j + 1]
-            front = self.front.get(a, self.crush).law(masses[j], f"{self.name}.front.{a}")
-            if self.wall and j == len(labels) - 2:
-                rear = springs.RIGID if self.wall_crush is None else self.wall_crush.law(math.inf)
-            else:
-                rear = self.rear.get(b, self.crush).law(masses[j + 1], f"{self.name}.rear.{b}")
-            out.append((front, rear))
-        return out
 
-
-def _refuse_samples(spec: AnalysisSpec, values: list[Any]) -> None:
+def _refuse_samples(name: str, values: list[Any]) -> None:
+    """Refuse drawn samples (all of them, with the reason): the spring model integrates
+    one scenario in time."""
     sizes = [np.size(x) for x in values if np.ndim(x) > 0]
     if sizes:
         n = max(sizes)
         raise InputError(
-            f"{spec.name}",
+            name,
             f"{n} samples",
             reason="chain_spring integrates one scenario in time; Monte Carlo is not supported "
             "(use chain_sequential or spring_two_vehicles for distributions)",
@@ -294,100 +310,152 @@ def _refuse_samples(spec: AnalysisSpec, values: list[Any]) -> None:
     ChainSpringSpec,
     "Chain collision with crush springs, in the time domain (§8, simultaneous impacts)",
 )
-def run_chain_spring(spec: ChainSpringSpec, case: Case) -> AnalysisOutput:
-    labels = spec.labels()
-    masses = spec.masses(case)
-    speeds = spec.speeds()
-    gaps = list(spec.gaps) if spec.gaps is not None else [0.0] * (len(labels) - 1)
-    _refuse_samples(spec, [*masses, *speeds, *gaps])
-    laws = spec.laws(masses)
-    _refuse_samples(
-        spec,
-        [
-            getattr(law, name)
-            for pair in laws
-            for law in pair
-            if law.is_linear
-            for name in ("loading_stiffness", "unloading_stiffness", "restitution")
-            if hasattr(law, name)
-        ],
-    )
-    options = {} if spec.max_step is None else {"max_step": spec.max_step}
-    r = chain.simultaneous_impacts(masses, speeds, laws, gaps, **options)
-    sim = r.simulation
-    extra = (
-        ("maximum crush, front", *(v(x, "crush") for x in sim.max_front_crush)),
-        ("permanent crush, front", *(v(x, "crush") for x in sim.permanent_front_crush)),
-        ("maximum crush, rear", *(v(x, "crush") for x in sim.max_rear_crush)),
-        ("permanent crush, rear", *(v(x, "crush") for x in sim.permanent_rear_crush)),
-    )
-    episodes = Table(
-        "Contact episodes (spring model)",
-        (
-            "contact",
-            "start",
-            "max. crush at",
-            "separation",
-            "closing speed",
-            "k",
-            "peak force",
-            "energy rear",
-            "energy front",
-        ),
-        tuple(
-            (
-                f"{labels[e.contact]} → {labels[e.contact + 1]}",
-                v(e.start_time, "time"),
-                v(e.time_of_max_crush, "time"),
-                v(e.separation_time, "time"),
-                v(e.closing_speed, "speed"),
-                v(e.restitution),
-                v(e.peak_force, "force"),
-                v(e.energy_absorbed_rear, "energy"),
-                v(e.energy_absorbed_front, "energy"),
-            )
-            for e in sim.episodes
-        ),
-    )
-    m = np.asarray(masses, dtype=float)
-    checks = list(_balance_checks(m, r))
-    checks.append(
-        Check(
-            "contact forces never pull (compression only)",
-            bool(np.all(sim.contact_force >= 0.0)),
-            v(np.min(sim.contact_force) if sim.contact_force.size else 0.0, "force"),
-            v(0.0, "force"),
-            ">= 0",
+class ChainSpringAdapter(Adapter):
+    def inputs(self, spec: ChainSpringSpec, case: Case) -> CoreInputs:
+        x = spec.read_line(case)
+        x.read("name", spec.name)  # for the refusal of samples
+        p = f"analyses.{spec.name}"
+        labels = spec.labels()
+        for j in range(len(labels) - 1):
+            if spec.gaps is not None:
+                x.read(f"gap{j}", spec.gaps[j], f"{p}.gaps[{j}]")
+            else:
+                x.read(f"gap{j}", 0.0)
+            a, b = labels[j], labels[j + 1]
+            front = f"{p}.front.{a}" if a in spec.front else f"{p}.crush"
+            spec.front.get(a, spec.crush).read(x, f"front{j}", front)
+            x.read(f"front{j}.where", f"{spec.name}.front.{a}")
+            if spec.wall and j == len(labels) - 2:
+                if spec.wall_crush is not None:
+                    spec.wall_crush.read(x, f"rear{j}", f"{p}.wall_crush")
+                    x.read(f"rear{j}.where", "")
+            else:
+                rear = f"{p}.rear.{b}" if b in spec.rear else f"{p}.crush"
+                spec.rear.get(b, spec.crush).read(x, f"rear{j}", rear)
+                x.read(f"rear{j}.where", f"{spec.name}.rear.{b}")
+        if spec.max_step is not None:
+            x.read("max_step", spec.max_step, f"{p}.max_step")
+        return x
+
+    def compute(self, x: CoreInputs) -> dict[str, Any]:
+        """The time integration (one scenario: drawn samples are refused, with a reason),
+        as ``chain`` and each body's totals by name."""
+        masses, speeds = _masses(x), _speeds(x)
+        pairs = len(x.labels) - 1
+        gaps = [x[f"gap{j}"] for j in range(pairs)]
+        _refuse_samples(x.name, [*masses, *speeds, *gaps, x.get("max_step", 0.0)])
+        laws = []
+        for j in range(pairs):
+            front = crush_law(x, f"front{j}", masses[j], x[f"front{j}.where"])
+            if f"rear{j}.where" not in x:
+                rear = springs.RIGID  # a rigid barrier
+            else:
+                rear = crush_law(x, f"rear{j}", masses[j + 1], x[f"rear{j}.where"])
+            laws.append((front, rear))
+        _refuse_samples(
+            x.name,
+            [
+                getattr(law, name)
+                for pair in laws
+                for law in pair
+                if law.is_linear
+                for name in ("loading_stiffness", "unloading_stiffness", "restitution")
+                if hasattr(law, name)
+            ]
+            + [  # the points of a tabulated law, as drawn
+                value
+                for key, value in x.items()
+                if key.startswith(("front", "rear")) and "[" in key
+            ],
         )
-    )
-    result = {"chain": r, **{name: r.vehicle(i) for i, name in enumerate(labels)}}
-    figures = (
-        FigureSpec(
-            "velocities",
-            "Velocity of every vehicle against time",
-            lambda units: _plots().velocity_diagram(r, labels, units),
-        ),
-        FigureSpec(
-            "forces",
-            "Contact forces and crush against time",
-            lambda units: _plots().contact_history(r, labels, units),
-        ),
-    )
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or f"Chain collision (spring model): {' → '.join(reversed(labels))}",
-        result=result,
-        tables=(_vehicle_table(labels, r, extra), episodes),
-        warnings=no_impact_warnings(
-            float(len(sim.episodes)), "no vehicle approaches the one ahead"
-        ),
-        checks=tuple(checks),
-        method=METHOD_SPRING,
-        assumptions=ASSUMPTIONS_SPRING,
-        references=REFERENCES,
-        figures=figures,
-    )
+        options = {} if "max_step" not in x else {"max_step": x.max_step}
+        r = chain.simultaneous_impacts(masses, speeds, laws, gaps, **options)
+        return _result(x.labels, r)
+
+    def checks(
+        self, spec: ChainSpringSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> tuple[Check, ...]:
+        r = result["chain"]
+        sim = r.simulation
+        checks = list(_balance_checks(np.asarray(_masses(x), dtype=float), r))
+        checks.append(
+            Check(
+                "contact forces never pull (compression only)",
+                bool(np.all(sim.contact_force >= 0.0)),
+                v(np.min(sim.contact_force) if sim.contact_force.size else 0.0, "force"),
+                v(0.0, "force"),
+                ">= 0",
+            )
+        )
+        return tuple(checks)
+
+    def present(
+        self, spec: ChainSpringSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> AnalysisOutput:
+        labels = list(x.labels)
+        r = result["chain"]
+        sim = r.simulation
+        extra = (
+            ("maximum crush, front", *(v(c, "crush") for c in sim.max_front_crush)),
+            ("permanent crush, front", *(v(c, "crush") for c in sim.permanent_front_crush)),
+            ("maximum crush, rear", *(v(c, "crush") for c in sim.max_rear_crush)),
+            ("permanent crush, rear", *(v(c, "crush") for c in sim.permanent_rear_crush)),
+        )
+        episodes = Table(
+            "Contact episodes (spring model)",
+            (
+                "contact",
+                "start",
+                "max. crush at",
+                "separation",
+                "closing speed",
+                "k",
+                "peak force",
+                "energy rear",
+                "energy front",
+            ),
+            tuple(
+                (
+                    f"{labels[e.contact]} → {labels[e.contact + 1]}",
+                    v(e.start_time, "time"),
+                    v(e.time_of_max_crush, "time"),
+                    v(e.separation_time, "time"),
+                    v(e.closing_speed, "speed"),
+                    v(e.restitution),
+                    v(e.peak_force, "force"),
+                    v(e.energy_absorbed_rear, "energy"),
+                    v(e.energy_absorbed_front, "energy"),
+                )
+                for e in sim.episodes
+            ),
+        )
+        figures = (
+            FigureSpec(
+                "velocities",
+                "Velocity of every vehicle against time",
+                lambda units: _plots().velocity_diagram(r, labels, units),
+            ),
+            FigureSpec(
+                "forces",
+                "Contact forces and crush against time",
+                lambda units: _plots().contact_history(r, labels, units),
+            ),
+        )
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or f"Chain collision (spring model): {' → '.join(reversed(labels))}",
+            result=result,
+            tables=(_vehicle_table(labels, r, extra), episodes),
+            warnings=no_impact_warnings(
+                float(len(sim.episodes)), "no vehicle approaches the one ahead"
+            ),
+            checks=self.checks(spec, case, x, result),
+            method=METHOD_SPRING,
+            assumptions=ASSUMPTIONS_SPRING,
+            references=REFERENCES,
+            figures=figures,
+        )
 
 
 # ---------------------------------------------------------------------------
@@ -493,87 +561,124 @@ class ChainSequentialSpec(_Line):
     ChainSequentialSpec,
     "Chain collision as successive instantaneous impacts, in an order or by the gaps (§8)",
 )
-def run_chain_sequential(spec: ChainSequentialSpec, case: Case) -> AnalysisOutput:
-    labels = spec.labels()
-    m = _stack(spec.masses(case))
-    vel = _stack(spec.speeds())
-    pairs = len(labels) - 1
-    if spec.pair_restitution is not None:
-        k = _stack(list(spec.pair_restitution))
-    else:
-        # Samples of one k go on the second axis: (pairs, N), never mistaken for per-pair.
-        k = _stack([spec.restitution] * pairs)
+class ChainSequentialAdapter(Adapter):
+    def inputs(self, spec: ChainSequentialSpec, case: Case) -> CoreInputs:
+        x = spec.read_line(case)
+        p = f"analyses.{spec.name}"
+        labels = spec.labels()
+        pairs = len(labels) - 1
+        # read even with pair_restitution: the paper's estimate row shows it
+        x.read("restitution", spec.restitution, f"{p}.restitution")
+        if spec.pair_restitution is not None:
+            for j, k in enumerate(spec.pair_restitution):
+                x.read(f"k{j}", k, f"{p}.pair_restitution[{j}]")
+        if spec.gaps is not None:
+            for j in range(pairs):
+                x.read(f"gap{j}", spec.gaps[j], f"{p}.gaps[{j}]")
+        if spec.order is not None:
+            x.read("order", tuple(labels.index(a) for a, _ in spec.order))
+        x.read("settle", spec.settle)
+        x.read("split", bool(spec.front_stiffness or spec.rear_stiffness))
+        for face, given in (("front", spec.front_stiffness), ("rear", spec.rear_stiffness)):
+            for name, c in given.items():
+                x.read(f"{face}.{name}", c, f"{p}.{face}_stiffness.{name}")
+        x.read("wall", spec.wall)
+        x.read("vehicles", tuple(spec.vehicles))
+        return x
 
-    def stiffness(faces: dict[str, Any]) -> np.ndarray | None:
-        if not spec.front_stiffness and not spec.rear_stiffness:
-            return None
-        # Faces that never touch anything get 1 N/m (unused); a barrier is rigid.
-        return _stack([faces.get(n, 1.0) for n in spec.vehicles] + [np.inf] * spec.wall)
+    def compute(self, x: CoreInputs) -> dict[str, Any]:
+        """The successive impacts (samples on the last axis), as ``chain`` and each
+        body's totals by name."""
+        pairs = len(x.labels) - 1
+        if "k0" in x:
+            k = _stack([x[f"k{j}"] for j in range(pairs)])
+        else:
+            # Samples of one k go on the second axis: (pairs, N), never mistaken for per-pair.
+            k = _stack([x.restitution] * pairs)
 
-    order = None
-    if spec.order is not None:
-        order = [labels.index(a) for a, _ in spec.order]
-    r = chain.sequential_impacts(
-        m,
-        vel,
-        k,
-        order=order,
-        gaps=None if spec.gaps is None else _stack(list(spec.gaps)),
-        settle=spec.settle,
-        front_stiffness=stiffness(spec.front_stiffness),
-        rear_stiffness=stiffness(spec.rear_stiffness),
-    )
-    tables = [_vehicle_table(labels, r)]
-    if np.ndim(r.energy_loss) == 0:
-        tables.append(_impact_table(labels, r, timed=spec.order is None or spec.settle))
-    tables.append(
-        Table(
-            "Chain",
-            ("quantity", "value"),
-            (
-                ("impacts", v(r.impact_count)),
-                ("energy dissipated in all impacts", v(r.energy_loss, "energy")),
+        def stiffness(face: str) -> np.ndarray | None:
+            if not x.split:
+                return None
+            # Faces that never touch anything get 1 N/m (unused); a barrier is rigid.
+            return _stack([x.get(f"{face}.{n}", 1.0) for n in x.vehicles] + [np.inf] * x.wall)
+
+        r = chain.sequential_impacts(
+            _stack(_masses(x)),
+            _stack(_speeds(x)),
+            k,
+            order=None if "order" not in x else list(x.order),
+            gaps=None if "gap0" not in x else _stack([x[f"gap{j}"] for j in range(pairs)]),
+            settle=x.settle,
+            front_stiffness=stiffness("front"),
+            rear_stiffness=stiffness("rear"),
+        )
+        return _result(x.labels, r)
+
+    def checks(
+        self, spec: ChainSequentialSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> tuple[Check, ...]:
+        settled = spec.order is None or spec.settle
+        return _balance_checks(_stack(_masses(x)), result["chain"], settled=settled)
+
+    def present(
+        self, spec: ChainSequentialSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> AnalysisOutput:
+        labels = list(x.labels)
+        r = result["chain"]
+        tables = [_vehicle_table(labels, r)]
+        if np.ndim(r.energy_loss) == 0:
+            tables.append(_impact_table(labels, r, timed=spec.order is None or spec.settle))
+        estimate = "—"
+        if spec.order is not None and spec.pair_restitution is None:
+            estimate = v(
+                _paper_estimate(x.restitution, _stack(_masses(x)), _stack(_speeds(x)), x.order),
+                "energy",
+            )
+        tables.append(
+            Table(
+                "Chain",
+                ("quantity", "value"),
                 (
-                    "(1 − k²) × energy if every impact were plastic (the paper's estimate)",
-                    v(_paper_estimate(spec, m, vel, order), "energy")
-                    if spec.order is not None and spec.pair_restitution is None
-                    else "—",
+                    ("impacts", v(r.impact_count)),
+                    ("energy dissipated in all impacts", v(r.energy_loss, "energy")),
+                    (
+                        "(1 − k²) × energy if every impact were plastic (the paper's estimate)",
+                        estimate,
+                    ),
                 ),
+            )
+        )
+        figures = (
+            FigureSpec(
+                "velocities",
+                "Velocity of every vehicle, impact by impact",
+                lambda units: _plots().velocity_diagram(r, labels, units),
+            ),
+            FigureSpec(
+                "energy-shares",
+                "Energy absorbed by each vehicle",
+                lambda units: _plots().energy_shares(r, labels, units),
             ),
         )
-    )
-    result = {"chain": r, **{name: r.vehicle(i) for i, name in enumerate(labels)}}
-    figures = (
-        FigureSpec(
-            "velocities",
-            "Velocity of every vehicle, impact by impact",
-            lambda units: _plots().velocity_diagram(r, labels, units),
-        ),
-        FigureSpec(
-            "energy-shares",
-            "Energy absorbed by each vehicle",
-            lambda units: _plots().energy_shares(r, labels, units),
-        ),
-    )
-    how = "in the given order" if spec.order is not None else "in the order of the gaps"
-    return AnalysisOutput(
-        name=spec.name,
-        type=spec.type,
-        title=spec.title or f"Chain collision, successive impacts {how}",
-        result=result,
-        tables=tuple(tables),
-        checks=_balance_checks(m, r, settled=spec.order is None or spec.settle),
-        warnings=no_impact_warnings(r.impact_count, "no vehicle approaches the one ahead"),
-        method=METHOD_SEQUENTIAL,
-        assumptions=ASSUMPTIONS_SEQUENTIAL,
-        references=REFERENCES,
-        figures=figures,
-    )
+        how = "in the given order" if spec.order is not None else "in the order of the gaps"
+        return AnalysisOutput(
+            name=spec.name,
+            type=spec.type,
+            title=spec.title or f"Chain collision, successive impacts {how}",
+            result=result,
+            tables=tuple(tables),
+            checks=self.checks(spec, case, x, result),
+            warnings=no_impact_warnings(r.impact_count, "no vehicle approaches the one ahead"),
+            method=METHOD_SEQUENTIAL,
+            assumptions=ASSUMPTIONS_SEQUENTIAL,
+            references=REFERENCES,
+            figures=figures,
+        )
 
 
-def _paper_estimate(spec: ChainSequentialSpec, m: np.ndarray, vel: np.ndarray, order: list[int]):
-    plastic = chain.sequential_impacts(m, vel, 0.0, order=order)
-    return (1.0 - np.asarray(spec.restitution, dtype=float) ** 2) * plastic.energy_loss
+def _paper_estimate(restitution: Any, m: np.ndarray, vel: np.ndarray, order: tuple[int, ...]):
+    plastic = chain.sequential_impacts(m, vel, 0.0, order=list(order))
+    return (1.0 - np.asarray(restitution, dtype=float) ** 2) * plastic.energy_loss
 
 
 def _plots():
