@@ -16,11 +16,13 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import flag_cell, v
-from crashrecon.analyses.runout import FrictionChoice, _Dict
+from crashrecon.analyses.runout import FrictionChoice
 from crashrecon.case import AnalysisSpec, Case, Quantity, register_analysis
 from crashrecon.core import rail
 from crashrecon.core.constants import STANDARD_GRAVITY
+from crashrecon.core.friction import FrictionCurve
 from crashrecon.errors import InputError
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table
 
@@ -165,30 +167,246 @@ def _mean_friction(friction: Any) -> Any:
     return float(np.mean(friction))
 
 
+def _read_friction(x: CoreInputs, choice: FrictionChoice, path: str) -> None:
+    """(a) for the vehicle's friction on the rails: a number ``mu``, the points of a μ(v)
+    table (``curve_speed{i}``, ``curve_friction{i}``), or a preset's curve (no input)."""
+    if choice.friction is not None:
+        x.read("mu", choice.friction, f"{path}.friction")
+    elif choice.friction_curve is not None:
+        table = choice.friction_curve
+        x.read("curve_points", len(table.speeds))
+        for i, (s, mu) in enumerate(zip(table.speeds, table.friction, strict=True)):
+            x.read(f"curve_speed{i}", s, f"{path}.friction_curve.speeds[{i}]")
+            x.read(f"curve_friction{i}", mu, f"{path}.friction_curve.friction[{i}]")
+    else:
+        x.read("preset", choice.friction_model())  # a built-in curve: nothing to draw
+
+
+def _friction(x: CoreInputs) -> Any:
+    """(b): the friction model of what :func:`_read_friction` read (None: none given)."""
+    if "mu" in x:
+        return x.mu
+    if "curve_points" in x:
+        n = x.curve_points
+        return FrictionCurve(
+            [x[f"curve_speed{i}"] for i in range(n)], [x[f"curve_friction{i}"] for i in range(n)]
+        )
+    return x.get("preset")
+
+
+def _resistances(x: CoreInputs) -> rail.RailResistances:
+    """The known resistances of the joined masses (the weights from the masses drawn)."""
+    return rail.RailResistances(
+        train_mass=x.m2,
+        vehicle_mass=x.m1,
+        train_rolling_resistance=x.train_rolling_resistance / STANDARD_GRAVITY,
+        grade=x.grade,
+        drag_force=x.drag_force,
+        train_weight_mass=None if "train_weight" not in x else x.train_weight / STANDARD_GRAVITY,
+        grade_on_vehicle=x.grade_on_vehicle,
+        vehicle_load_fraction=x.vehicle_load_fraction,
+    )
+
+
+#: The spec's optional inputs that (a) reads only when they are given.
+_OPTIONAL = ("train_speed", "train_weight", "sliding_resistance")
+_ALWAYS = (
+    "vehicle_speed",
+    "crossing_angle",
+    "distance",
+    "restitution",
+    "train_rolling_resistance",
+    "grade",
+    "drag_force",
+    "vehicle_load_fraction",
+)
+
+
 @register_analysis(
     "rail_crossing",
     RailCrossingSpec,
     "Train striking a vehicle on a level crossing: train speed from the run-out (§13)",
 )
-def run_rail_crossing(spec: RailCrossingSpec, case: Case) -> AnalysisOutput:
-    m2 = case.vehicle(spec.train).mass
-    m1 = case.vehicle(spec.vehicle).mass
-    res = rail.RailResistances(
-        train_mass=m2,
-        vehicle_mass=m1,
-        train_rolling_resistance=spec.train_rolling_resistance / STANDARD_GRAVITY,
-        grade=spec.grade,
-        drag_force=spec.drag_force,
-        train_weight_mass=None
-        if spec.train_weight is None
-        else spec.train_weight / STANDARD_GRAVITY,
-        grade_on_vehicle=spec.grade_on_vehicle,
-        vehicle_load_fraction=spec.vehicle_load_fraction,
-    )
+class RailCrossingAdapter(Adapter):
+    def inputs(self, spec: RailCrossingSpec, case: Case) -> CoreInputs:
+        p = f"analyses.{spec.name}"
+        x = CoreInputs()
+        x.read("m2", case.vehicle(spec.train).mass, f"vehicles.{spec.train}.mass")
+        x.read("m1", case.vehicle(spec.vehicle).mass, f"vehicles.{spec.vehicle}.mass")
+        for name in _ALWAYS:
+            x.read(name, getattr(spec, name), f"{p}.{name}")
+        for name in _OPTIONAL:
+            if getattr(spec, name) is not None:
+                x.read(name, getattr(spec, name), f"{p}.{name}")
+        x.read("grade_on_vehicle", spec.grade_on_vehicle)
+        if spec.vehicle_friction is not None:
+            _read_friction(x, spec.vehicle_friction, f"{p}.vehicle_friction")
+        return x
+
+    def compute(self, x: CoreInputs) -> dict[str, Any]:
+        """The answers to the questions the case asks, by name (only those asked):
+        ``impact`` and ``energy_balance`` at ``train_speed``, ``from_sliding_resistance``,
+        ``from_vehicle_friction`` (and with ``train_speed``, ``runout_at_tested_speed`` and,
+        where sliding is needed, ``friction_scale``)."""
+        res = _resistances(x)
+        result: dict[str, Any] = {}
+        balance = None
+        if "train_speed" in x:
+            at_rest = np.asarray(x.train_speed) <= 0.0
+            if np.any(at_rest):
+                # a defined answer, not a negative common velocity further down (issue 17)
+                raise InputError(
+                    "train_speed",
+                    "0 m/s",
+                    reason="a train at rest does not strike the vehicle: there is no impact to "
+                    "analyse",
+                    mask=at_rest if at_rest.ndim else None,
+                )
+            imp = rail.crossing_impact(
+                x.m2, x.train_speed, x.m1, x.vehicle_speed, x.crossing_angle, x.restitution
+            )
+            balance = rail.required_sliding_resistance(imp.common_velocity, x.distance, res)
+            result["impact"] = imp
+            result["energy_balance"] = balance
+        if "sliding_resistance" in x:
+            result["from_sliding_resistance"] = rail.train_speed_from_sliding_resistance(
+                x.sliding_resistance, x.distance, x.vehicle_speed, x.crossing_angle, res
+            )
+        friction = _friction(x)
+        if friction is not None:
+            result["from_vehicle_friction"] = rail.train_speed_for_distance(
+                x.distance, x.vehicle_speed, x.crossing_angle, res, friction
+            )
+            if balance is not None:
+                u_test = result["impact"].common_velocity
+                result["runout_at_tested_speed"] = rail.rail_runout(u_test, res, friction)
+                # Only where some sliding is needed at the tested speed (else warned).
+                if np.all(balance.sliding_resistance > 0):
+                    result["friction_scale"] = rail.friction_scale_for_train_speed(
+                        x.train_speed, x.distance, x.vehicle_speed, x.crossing_angle, res, friction
+                    )
+        return result
+
+    def checks(
+        self, spec: RailCrossingSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> tuple[Check, ...]:
+        res = _resistances(x)
+        friction = _friction(x)
+        checks: list[Check] = []
+        if "impact" in result:
+            imp, balance = result["impact"], result["energy_balance"]
+            cos_a = np.cos(x.crossing_angle)
+            along_before = x.m2 * x.train_speed + x.m1 * x.vehicle_speed * cos_a
+            along_after = x.m2 * imp.train_velocity_after + x.m1 * imp.vehicle_velocity_after
+            checks.append(
+                Check(
+                    "momentum along the rails conserved",
+                    bool(np.allclose(along_after, along_before, rtol=1e-12, atol=0.0)),
+                    v(along_after, "impulse"),
+                    v(along_before, "impulse"),
+                    "1e-12 relative",
+                )
+            )
+            back = rail.train_speed_from_sliding_resistance(
+                np.maximum(balance.sliding_resistance, 0.0),
+                x.distance,
+                x.vehicle_speed,
+                x.crossing_angle,
+                res,
+            )
+            if np.all(balance.sliding_resistance >= 0):
+                checks.append(
+                    Check(
+                        "the required sliding resistance gives back the tested train speed",
+                        bool(np.allclose(back.train_speed, x.train_speed, rtol=1e-9, atol=0.0)),
+                        v(back.train_speed, "speed"),
+                        v(x.train_speed, "speed"),
+                        "1e-9 relative",
+                    )
+                )
+        if "from_vehicle_friction" in result:
+            implied = result["from_vehicle_friction"]
+            fwd = rail.rail_runout(implied.common_velocity, res, friction)
+            checks.append(
+                Check(
+                    "stepwise run-out from that speed ends at the measured distance",
+                    # per-sample speed grids (Monte-Carlo draws of the masses) agree to ~1.3e-6
+                    bool(np.allclose(fwd.distance, x.distance, rtol=1e-5, atol=0.0)),
+                    v(fwd.distance, "length"),
+                    v(x.distance, "length"),
+                    "1e-5 relative",
+                    "forward and backward speed quadratures",
+                )
+            )
+            u0 = float(np.mean(implied.common_velocity))
+            res_mean = _mean_resistances(res)
+            ode = rail.integrate_rail_runout(u0, res_mean, _mean_friction(friction))
+            quad = rail.rail_runout(u0, res_mean, _mean_friction(friction))
+            checks.append(
+                Check(
+                    "speed quadrature agrees with the ODE integration",
+                    bool(np.isclose(quad.distance, ode.stop_distance, rtol=1e-6, atol=0.0)),
+                    v(quad.distance, "length"),
+                    v(ode.stop_distance, "length"),
+                    "1e-6 relative",
+                )
+            )
+        if "runout_at_tested_speed" in result:
+            at, balance = result["runout_at_tested_speed"], result["energy_balance"]
+            checks.append(
+                Check(
+                    "run-out work at the tested speed = kinetic energy of the joined masses",
+                    bool(np.allclose(at.total, balance.kinetic_energy, rtol=1e-6, atol=0.0)),
+                    v(at.total, "energy"),
+                    v(balance.kinetic_energy, "energy"),
+                    "1e-6 relative",
+                )
+            )
+        if "friction_scale" in result:
+            fs, balance = result["friction_scale"], result["energy_balance"]
+            u_test = result["impact"].common_velocity
+            scaled = rail.rail_runout(u_test, res, friction, friction_scale=fs.scale)
+            checks += [
+                Check(
+                    "run-out with μ(v) times that factor ends at the measured distance",
+                    bool(np.allclose(scaled.distance, x.distance, rtol=1e-6, atol=0.0)),
+                    v(scaled.distance, "length"),
+                    v(x.distance, "length"),
+                    "1e-6 relative",
+                    "independent speed quadrature",
+                ),
+                Check(
+                    "path-mean sliding force of μ(v) = the constant-force requirement",
+                    bool(
+                        np.allclose(
+                            scaled.mean_sliding_force,
+                            balance.sliding_resistance,
+                            rtol=1e-6,
+                            atol=0.0,
+                        )
+                    ),
+                    v(scaled.mean_sliding_force, "force"),
+                    v(balance.sliding_resistance, "force"),
+                    "1e-6 relative",
+                    "energy balance: the shape of μ(v) changes the distance, not the mean force",
+                ),
+            ]
+        return tuple(checks)
+
+    def present(
+        self, spec: RailCrossingSpec, case: Case, x: CoreInputs, result: dict[str, Any]
+    ) -> AnalysisOutput:
+        return _present(spec, x, result, self.checks(spec, case, x, result))
+
+
+def _present(
+    spec: RailCrossingSpec, x: CoreInputs, result: dict[str, Any], checks: tuple[Check, ...]
+) -> AnalysisOutput:
+    m1, m2 = x.m1, x.m2
+    res = _resistances(x)
+    friction = _friction(x)
     tables: list[Table] = []
-    checks: list[Check] = []
     warnings: list[str] = []
-    result: dict[str, Any] = {}
     cos_a = np.cos(spec.crossing_angle)
     slope = m2 / (m1 + m2)
     intercept = m1 * spec.vehicle_speed * cos_a / (m1 + m2)
@@ -214,25 +432,11 @@ def run_rail_crossing(spec: RailCrossingSpec, case: Case) -> AnalysisOutput:
             "not modelled; the train speeds and sliding resistances are then only "
             "approximate (restitution: 0 is the paper's completely inelastic analysis)"
         )
-    balance = None
+    balance = result.get("energy_balance")
     u_test = None
     if spec.train_speed is not None:
-        at_rest = np.asarray(spec.train_speed) <= 0.0
-        if np.any(at_rest):
-            # a defined answer, not a negative common velocity further down (issue 17)
-            raise InputError(
-                "train_speed",
-                "0 m/s",
-                reason="a train at rest does not strike the vehicle: there is no impact to analyse",
-                mask=at_rest if at_rest.ndim else None,
-            )
-        imp = rail.crossing_impact(
-            m2, spec.train_speed, m1, spec.vehicle_speed, spec.crossing_angle, spec.restitution
-        )
+        imp = result["impact"]
         u_test = imp.common_velocity
-        balance = rail.required_sliding_resistance(u_test, spec.distance, res)
-        result["impact"] = imp
-        result["energy_balance"] = balance
         rows = [
             ("u' = a·v₂ + b: slope a", v(slope)),
             ("u' = a·v₂ + b: intercept b", v(intercept, "speed")),
@@ -271,45 +475,14 @@ def run_rail_crossing(spec: RailCrossingSpec, case: Case) -> AnalysisOutput:
                 note=WITHIN_NOTE,
             )
         )
-        along_before = m2 * spec.train_speed + m1 * spec.vehicle_speed * cos_a
-        along_after = m2 * imp.train_velocity_after + m1 * imp.vehicle_velocity_after
-        checks.append(
-            Check(
-                "momentum along the rails conserved",
-                bool(np.allclose(along_after, along_before, rtol=1e-12, atol=0.0)),
-                v(along_after, "impulse"),
-                v(along_before, "impulse"),
-                "1e-12 relative",
-            )
-        )
-        back = rail.train_speed_from_sliding_resistance(
-            np.maximum(balance.sliding_resistance, 0.0),
-            spec.distance,
-            spec.vehicle_speed,
-            spec.crossing_angle,
-            res,
-        )
-        if np.all(balance.sliding_resistance >= 0):
-            checks.append(
-                Check(
-                    "the required sliding resistance gives back the tested train speed",
-                    bool(np.allclose(back.train_speed, spec.train_speed, rtol=1e-9, atol=0.0)),
-                    v(back.train_speed, "speed"),
-                    v(spec.train_speed, "speed"),
-                    "1e-9 relative",
-                )
-            )
-        else:
+        if not np.all(balance.sliding_resistance >= 0):
             warnings.append(
                 "the known resistances alone stop the joined masses within the distance: no "
                 "sliding resistance is needed at the tested speed"
             )
 
     if spec.sliding_resistance is not None:
-        implied = rail.train_speed_from_sliding_resistance(
-            spec.sliding_resistance, spec.distance, spec.vehicle_speed, spec.crossing_angle, res
-        )
-        result["from_sliding_resistance"] = implied
+        implied = result["from_sliding_resistance"]
         rows = [
             ("sliding resistance given", v(spec.sliding_resistance, "force")),
             ("common velocity u' it implies", v(implied.common_velocity, "speed")),
@@ -336,99 +509,25 @@ def run_rail_crossing(spec: RailCrossingSpec, case: Case) -> AnalysisOutput:
             )
         )
 
-    friction = None
     if spec.vehicle_friction is not None:
-        friction = spec.vehicle_friction.friction_model()
-        implied = rail.train_speed_for_distance(
-            spec.distance, spec.vehicle_speed, spec.crossing_angle, res, friction
-        )
-        result["from_vehicle_friction"] = implied
+        implied = result["from_vehicle_friction"]
         fwd = rail.rail_runout(implied.common_velocity, res, friction)
         rows = [
             ("train speed the friction implies (stepwise)", v(implied.train_speed, "speed")),
             ("common velocity u'", v(implied.common_velocity, "speed")),
             ("path-mean sliding resistance on the run-out", v(fwd.mean_sliding_force, "force")),
         ]
-        checks.append(
-            Check(
-                "stepwise run-out from that speed ends at the measured distance",
-                # per-sample speed grids (Monte-Carlo draws of the masses) agree to ~1.3e-6
-                bool(np.allclose(fwd.distance, spec.distance, rtol=1e-5, atol=0.0)),
-                v(fwd.distance, "length"),
-                v(spec.distance, "length"),
-                "1e-5 relative",
-                "forward and backward speed quadratures",
-            )
-        )
-        u0 = float(np.mean(implied.common_velocity))
-        res_mean = _mean_resistances(res)
-        ode = rail.integrate_rail_runout(u0, res_mean, _mean_friction(friction))
-        quad = rail.rail_runout(u0, res_mean, _mean_friction(friction))
-        checks.append(
-            Check(
-                "speed quadrature agrees with the ODE integration",
-                bool(np.isclose(quad.distance, ode.stop_distance, rtol=1e-6, atol=0.0)),
-                v(quad.distance, "length"),
-                v(ode.stop_distance, "length"),
-                "1e-6 relative",
-            )
-        )
         if spec.train_speed is not None:
-            at = rail.rail_runout(u_test, res, friction)
-            result["runout_at_tested_speed"] = at
+            at = result["runout_at_tested_speed"]
             rows += [
                 ("run-out distance at the tested speed", v(at.distance, "length")),
                 ("train within the tested speed", flag_cell(at.distance >= spec.distance)),
             ]
-            checks.append(
-                Check(
-                    "run-out work at the tested speed = kinetic energy of the joined masses",
-                    bool(np.allclose(at.total, balance.kinetic_energy, rtol=1e-6, atol=0.0)),
-                    v(at.total, "energy"),
-                    v(balance.kinetic_energy, "energy"),
-                    "1e-6 relative",
-                )
-            )
-            # Only where some sliding is needed at the tested speed (else warned above).
-            if np.all(balance.sliding_resistance > 0):
-                fs = rail.friction_scale_for_train_speed(
-                    spec.train_speed,
-                    spec.distance,
-                    spec.vehicle_speed,
-                    spec.crossing_angle,
-                    res,
-                    friction,
-                )
-                result["friction_scale"] = fs
+            if "friction_scale" in result:
+                fs = result["friction_scale"]
                 rows += [
                     ("factor on μ(v) that the tested speed requires", v(fs.scale)),
                     ("its path-mean sliding resistance", v(fs.mean_sliding_force, "force")),
-                ]
-                scaled = rail.rail_runout(u_test, res, friction, friction_scale=fs.scale)
-                checks += [
-                    Check(
-                        "run-out with μ(v) times that factor ends at the measured distance",
-                        bool(np.allclose(scaled.distance, spec.distance, rtol=1e-6, atol=0.0)),
-                        v(scaled.distance, "length"),
-                        v(spec.distance, "length"),
-                        "1e-6 relative",
-                        "independent speed quadrature",
-                    ),
-                    Check(
-                        "path-mean sliding force of μ(v) = the constant-force requirement",
-                        bool(
-                            np.allclose(
-                                scaled.mean_sliding_force,
-                                balance.sliding_resistance,
-                                rtol=1e-6,
-                                atol=0.0,
-                            )
-                        ),
-                        v(scaled.mean_sliding_force, "force"),
-                        v(balance.sliding_resistance, "force"),
-                        "1e-6 relative",
-                        "energy balance: the shape of μ(v) changes the distance, not the mean force",
-                    ),
                 ]
         tables.append(
             Table(
@@ -482,9 +581,9 @@ def run_rail_crossing(spec: RailCrossingSpec, case: Case) -> AnalysisOutput:
         name=spec.name,
         type=spec.type,
         title=spec.title or f"{spec.train} strikes {spec.vehicle} on a level crossing",
-        result=_Dict(result),
+        result=result,
         tables=tuple(tables),
-        checks=tuple(checks),
+        checks=checks,
         warnings=tuple(warnings),
         method=METHOD,
         assumptions=ASSUMPTIONS,
