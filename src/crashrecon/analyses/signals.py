@@ -15,6 +15,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import v
 from crashrecon.case import AnalysisSpec, Case, Quantity, register_analysis
 from crashrecon.core import signals
@@ -182,20 +183,89 @@ def _window_mask(t: np.ndarray, spec: CfcFilterSpec) -> np.ndarray:
 @register_analysis(
     "cfc_filter", CfcFilterSpec, "Measured channel: zero offset and SAE J211 CFC filter"
 )
-def run_cfc_filter(spec: CfcFilterSpec, case: Case) -> AnalysisOutput:
-    path = _data_path(spec, case)
-    test: CrashTest = read_test(
-        path, **csv_units(path, spec.unit, spec.time_unit, "unit", "time_unit")
-    )
-    ch = test.channel(include_invalid=spec.include_invalid, **spec.channel.criteria())
-    r = signals.condition_signal(
-        ch.time,
-        ch.values,
-        spec.cfc,
-        design_constant=spec.design_constant,
-        offset_window=spec.offset_window,
-        remove_pre_trigger_offset=spec.remove_offset,
-    )
+class CfcFilterAdapter(Adapter):
+    def inputs(self, spec: CfcFilterSpec, case: Case) -> CoreInputs:
+        """The channel's samples as read from the data (one measured record: nothing in
+        it can be drawn) and the filter's settings."""
+        path = _data_path(spec, case)
+        test: CrashTest = read_test(
+            path, **csv_units(path, spec.unit, spec.time_unit, "unit", "time_unit")
+        )
+        ch = test.channel(include_invalid=spec.include_invalid, **spec.channel.criteria())
+        x = CoreInputs()
+        x.read("test", test)  # for the tables: number, format
+        x.read("channel", ch)  # its samples, unit and labels
+        x.read("cfc", spec.cfc)
+        x.read("design_constant", spec.design_constant)
+        x.read("offset_window", spec.offset_window)
+        x.read("remove_offset", spec.remove_offset)
+        return x
+
+    def compute(self, x: CoreInputs) -> signals.ConditionedSignal:
+        ch = x.channel
+        return signals.condition_signal(
+            ch.time,
+            ch.values,
+            x.cfc,
+            design_constant=x.design_constant,
+            offset_window=x.offset_window,
+            remove_pre_trigger_offset=x.remove_offset,
+        )
+
+    def checks(
+        self, spec: CfcFilterSpec, case: Case, x: CoreInputs, r: signals.ConditionedSignal
+    ) -> tuple[Check, ...]:
+        T = r.coefficients.sampling_interval
+        _, integral_kind, integral_name = _DISPLAY.get(x.channel.kind, (None, None, ""))
+        margin = signals.corridor_margin(T, spec.cfc, spec.design_constant)
+        checks = [
+            Check(
+                "filter response inside the SAE J211-1 corridor at this sampling rate",
+                margin >= 0.0,
+                None,
+                None,
+                "0.1 Hz to min(10·F_N, fs/4)",
+                f"smallest margin to the corridor {margin:.3f} dB",
+            ),
+            Check(
+                "sampling rate at least 10 × F_H (J211-1 recommendation)",
+                T * 10.0 * spec.cfc <= 1.0,
+                None,
+                None,
+                "",
+                f"{1.0 / T:.6g} Hz against {10 * spec.cfc} Hz",
+            ),
+        ]
+        if integral_kind is not None:
+            mask = _window_mask(r.time, spec)
+            centred = r.raw - r.offset
+            raw_int = float(np.trapezoid(centred[mask], r.time[mask]))
+            filt_int = float(np.trapezoid(r.filtered[mask], r.time[mask]))
+            checks.append(
+                Check(
+                    f"{integral_name} unchanged by the filter (gain 1 at 0 Hz)",
+                    abs(filt_int - raw_int) <= 1e-3 * max(abs(raw_int), 1e-300),
+                    v(filt_int, integral_kind),
+                    v(raw_int, integral_kind),
+                    "1e-3 relative",
+                    "the difference comes from smoothing across the window's ends",
+                )
+            )
+        return tuple(checks)
+
+    def present(
+        self, spec: CfcFilterSpec, case: Case, x: CoreInputs, r: signals.ConditionedSignal
+    ) -> AnalysisOutput:
+        return _present(spec, x.test, x.channel, r, self.checks(spec, case, x, r))
+
+
+def _present(
+    spec: CfcFilterSpec,
+    test: CrashTest,
+    ch: Channel,
+    r: signals.ConditionedSignal,
+    checks: tuple[Check, ...],
+) -> AnalysisOutput:
     T = r.coefficients.sampling_interval
     kind, integral_kind, integral_name = _DISPLAY.get(ch.kind, (None, None, ""))
     centred = r.raw - r.offset
@@ -260,38 +330,6 @@ def run_cfc_filter(spec: CfcFilterSpec, case: Case) -> AnalysisOutput:
         )
     )
 
-    margin = signals.corridor_margin(T, spec.cfc, spec.design_constant)
-    checks = [
-        Check(
-            "filter response inside the SAE J211-1 corridor at this sampling rate",
-            margin >= 0.0,
-            None,
-            None,
-            "0.1 Hz to min(10·F_N, fs/4)",
-            f"smallest margin to the corridor {margin:.3f} dB",
-        ),
-        Check(
-            "sampling rate at least 10 × F_H (J211-1 recommendation)",
-            T * 10.0 * spec.cfc <= 1.0,
-            None,
-            None,
-            "",
-            f"{1.0 / T:.6g} Hz against {10 * spec.cfc} Hz",
-        ),
-    ]
-    if integral_kind is not None:
-        raw_int = float(np.trapezoid(centred[mask], r.time[mask]))
-        filt_int = float(np.trapezoid(r.filtered[mask], r.time[mask]))
-        checks.append(
-            Check(
-                f"{integral_name} unchanged by the filter (gain 1 at 0 Hz)",
-                abs(filt_int - raw_int) <= 1e-3 * max(abs(raw_int), 1e-300),
-                v(filt_int, integral_kind),
-                v(raw_int, integral_kind),
-                "1e-3 relative",
-                "the difference comes from smoothing across the window's ends",
-            )
-        )
     warnings = []
     if not ch.valid:
         warnings.append(f"the file flags this channel as not valid (status {ch.status!r})")
