@@ -133,9 +133,18 @@ def _result(labels: tuple[str, ...], r: chain.ChainCollision) -> dict[str, Any]:
     return {"chain": r, **{name: r.vehicle(i) for i, name in enumerate(labels)}}
 
 
-def _stack(values: list[Any]) -> np.ndarray:
-    """One row per vehicle; Monte-Carlo samples (arrays of shape (N,)) on the second axis."""
-    return np.stack(np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in values)))
+def _stack(values: list[Any], samples: tuple[int, ...] = ()) -> np.ndarray:
+    """One row per vehicle; Monte-Carlo samples (arrays of shape ``samples``, (N,)) on the
+    second axis, also for a row of constants (so that (3,) never meets (3, 1))."""
+    arrays = [np.asarray(x, dtype=float) for x in values]
+    return np.stack(np.broadcast_arrays(*arrays, np.empty(samples))[:-1])
+
+
+def _samples(x: CoreInputs) -> tuple[int, ...]:
+    """The shape of the drawn samples among the inputs (() in a single solve)."""
+    return np.broadcast_shapes(
+        *(np.shape(a) for a in x.values() if isinstance(a, (float, np.ndarray)))
+    )
 
 
 def _vehicle_table(labels: list[str], r: chain.ChainCollision, extra=()) -> Table:
@@ -590,24 +599,26 @@ class ChainSequentialAdapter(Adapter):
         """The successive impacts (samples on the last axis), as ``chain`` and each
         body's totals by name."""
         pairs = len(x.labels) - 1
+        n = _samples(x)
         if "k0" in x:
-            k = _stack([x[f"k{j}"] for j in range(pairs)])
+            k = _stack([x[f"k{j}"] for j in range(pairs)], n)
         else:
             # Samples of one k go on the second axis: (pairs, N), never mistaken for per-pair.
-            k = _stack([x.restitution] * pairs)
+            k = _stack([x.restitution] * pairs, n)
 
         def stiffness(face: str) -> np.ndarray | None:
             if not x.split:
                 return None
             # Faces that never touch anything get 1 N/m (unused); a barrier is rigid.
-            return _stack([x.get(f"{face}.{n}", 1.0) for n in x.vehicles] + [np.inf] * x.wall)
+            faces = [x.get(f"{face}.{name}", 1.0) for name in x.vehicles]
+            return _stack(faces + [np.inf] * x.wall, n)
 
         r = chain.sequential_impacts(
-            _stack(_masses(x)),
-            _stack(_speeds(x)),
+            _stack(_masses(x), n),
+            _stack(_speeds(x), n),
             k,
             order=None if "order" not in x else list(x.order),
-            gaps=None if "gap0" not in x else _stack([x[f"gap{j}"] for j in range(pairs)]),
+            gaps=None if "gap0" not in x else _stack([x[f"gap{j}"] for j in range(pairs)], n),
             settle=x.settle,
             front_stiffness=stiffness("front"),
             rear_stiffness=stiffness("rear"),

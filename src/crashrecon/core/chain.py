@@ -40,6 +40,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -85,6 +86,8 @@ class ChainVehicle(Result):
     delta_v_total: Array
     energy_absorbed: Array
     energy_share: Array
+
+    field_kinds = MappingProxyType({"energy_absorbed": "energy", "energy_share": "dimensionless"})
 
 
 @dataclass(frozen=True)

@@ -57,6 +57,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -143,6 +144,15 @@ class CrossingImpact(Result):
     lateral_impulse: Array
     energy_loss: Array
     restitution: Array
+
+    field_kinds = MappingProxyType(
+        {
+            "vehicle_velocity_along_rails": "speed",
+            "vehicle_velocity_across_rails": "speed",
+            "impulse_along_rails": "impulse",
+            "restitution": "dimensionless",
+        }
+    )
 
 
 def _angle(crossing_angle: ArrayLike) -> Array:
@@ -388,6 +398,10 @@ class RailEnergyBalance(Result):
     sliding_resistance: Array
     sliding_friction: Array
 
+    field_kinds = MappingProxyType(
+        {"sliding_resistance": "force", "sliding_friction": "dimensionless"}
+    )
+
 
 def required_sliding_resistance(
     common_velocity: ArrayLike, distance: ArrayLike, resistances: RailResistances
@@ -550,6 +564,10 @@ class RailRunout(Result):
     total: Array
     mean_sliding_force: Array
 
+    field_kinds = MappingProxyType(
+        dict.fromkeys(("rolling", "grade", "drag", "sliding", "total"), "energy")
+    )
+
 
 def _rail_items(
     res: RailResistances, distance: Array, friction_distance: Array, time: Array
@@ -709,6 +727,8 @@ class RailFrictionScale(Result):
     common_velocity: Array
     mean_sliding_force: Array
     mean_friction: Array
+
+    field_kinds = MappingProxyType({"scale": "dimensionless", "mean_friction": "dimensionless"})
 
 
 #: Composite Gauss–Legendre rule of the inverse's speed quadrature: panels × nodes.
