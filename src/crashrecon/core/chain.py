@@ -164,6 +164,19 @@ class ChainCollision(Result):
     impact_restitution: Array
     simulation: springs.LineSimulation | None = None
 
+    field_kinds = MappingProxyType(
+        {
+            "velocities_before": "speed",
+            "velocities_after": "speed",
+            "energy_absorbed": "energy",
+            "impact_contact": None,  # an index, not a quantity
+            "impact_delta_v_rear": "speed",
+            "impact_delta_v_front": "speed",
+            "impact_energy_rear": "energy",
+            "impact_energy_front": "energy",
+        }
+    )
+
     def vehicle(self, index: int) -> ChainVehicle:
         """The totals of vehicle ``index`` (0 = rear), arrays of the sample shape."""
         n = self.velocities_before.shape[0]
