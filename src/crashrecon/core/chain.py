@@ -40,6 +40,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -85,6 +86,8 @@ class ChainVehicle(Result):
     delta_v_total: Array
     energy_absorbed: Array
     energy_share: Array
+
+    field_kinds = MappingProxyType({"energy_absorbed": "energy", "energy_share": "dimensionless"})
 
 
 @dataclass(frozen=True)
@@ -160,6 +163,19 @@ class ChainCollision(Result):
     impact_energy_front: Array
     impact_restitution: Array
     simulation: springs.LineSimulation | None = None
+
+    field_kinds = MappingProxyType(
+        {
+            "velocities_before": "speed",
+            "velocities_after": "speed",
+            "energy_absorbed": "energy",
+            "impact_contact": None,  # an index, not a quantity
+            "impact_delta_v_rear": "speed",
+            "impact_delta_v_front": "speed",
+            "impact_energy_rear": "energy",
+            "impact_energy_front": "energy",
+        }
+    )
 
     def vehicle(self, index: int) -> ChainVehicle:
         """The totals of vehicle ``index`` (0 = rear), arrays of the sample shape."""
