@@ -206,19 +206,21 @@ def test_forward_from_the_backward_speed_ends_where_the_path_ends(case):
     # the distance to rest is a sum of v²/(2a) and of lengths: round-off of its terms
     total = np.asarray(back.work.distance)
     np.testing.assert_allclose(fwd.distance, total, rtol=1e-9, atol=1e-9)
-    # the body comes to rest exactly where the path ends: round-off of v² (relative 1e-14
-    # at most) may be left there, and the last surface continued takes sqrt(that)/a to
-    # stop it; fwd.time is otherwise back.time
-    ext = segs[-1].law(m, extension=True)
-    a_ext = np.asarray(ext.constant_deceleration + ext.friction_gain * segs[-1].friction)
+    # the body comes to rest exactly where the path ends, and may nearly stop at a
+    # boundary between segments: round-off of v² there (relative 1e-14 of v₀² at most)
+    # is a speed of sqrt(1e-14)·v₀, which the segment after takes sqrt(·)/a to lose — a
+    # time term that no relative tolerance of the whole bounds (hypothesis found
+    # 9.4e-8 s on 9.3 s, then 3.8e-6 s on 35.4 s); fwd.time is otherwise back.time
+    laws = [seg.law(m) for seg in segs] + [segs[-1].law(m, extension=True)]
+    decel = [
+        np.abs(np.asarray(law.constant_deceleration + law.friction_gain * seg.friction))
+        for law, seg in zip(laws, [*segs, segs[-1]], strict=True)
+    ]
     with np.errstate(divide="ignore", invalid="ignore"):
-        slack = np.nan_to_num(
-            np.sqrt(1e-14 * back.initial_speed**2) / np.abs(a_ext), posinf=np.inf
+        slack = sum(
+            np.nan_to_num(np.sqrt(1e-14 * back.initial_speed**2) / a, posinf=np.inf) for a in decel
         )
-    # 1e-7 relative: the times are sums of v/a over the segments, and a speed that
-    # reaches ~0 inside one (sqrt of a round-off-sized v²) shifts one term by ~1e-8 of
-    # the whole (hypothesis found 9.4e-8 s on 9.3 s) — far below any physical meaning
-    assert np.all(np.abs(fwd.time - back.time) <= 1e-7 * back.time + slack + 1e-12)
+    assert np.all(np.abs(fwd.time - back.time) <= 1e-9 * back.time + slack + 1e-12)
     np.testing.assert_allclose(runout._forward_distance(back.initial_speed, m, segs), fwd.distance)
 
 
