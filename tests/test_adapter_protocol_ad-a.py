@@ -239,6 +239,9 @@ def test_pedestrian_monte_carlo_runs_only_inputs_and_compute(monkeypatch):
     )
     kinds = {st.path: st.kind for st in mc.stats}
     assert kinds["p.searle.speed_min"] == "speed" and kinds["p.collins_speed"] == "speed"
+    # keyed by model, so named by no field: the ResultMap's declared kind
+    for model in ("searle_min", "searle_max", "collins"):
+        assert kinds[f"p.vehicle_speed.{model}"] == "speed", model
 
 
 # --- rail_crossing ------------------------------------------------------------------

@@ -314,7 +314,10 @@ def _declared_kinds(obj: Any, prefix: str, out: dict[str, str | None] | None = N
                 out[f"{prefix}.{f.name}"] = declared[f.name]
             _declared_kinds(getattr(obj, f.name), f"{prefix}.{f.name}", out)
     elif isinstance(obj, dict):
+        value_kind = getattr(obj, "value_kind", None)  # a ResultMap's
         for k, v in obj.items():
+            if value_kind is not None and isinstance(v, (np.ndarray, float)):
+                out[f"{prefix}.{k}"] = value_kind
             _declared_kinds(v, f"{prefix}.{k}", out)
     elif isinstance(obj, (tuple, list)):
         for i, v in enumerate(obj):

@@ -18,6 +18,7 @@ from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import v
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import pedestrian
+from crashrecon.core._result import ResultMap
 from crashrecon.errors import CaseFileError, UnitError
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table
 
@@ -246,7 +247,7 @@ class PedestrianThrowAdapter(Adapter):
                 speeds[key] = pedestrian.vehicle_speed_from_launch(
                     launch, x.vehicle_mass, x.body_mass
                 )
-        result["vehicle_speed"] = speeds
+        result["vehicle_speed"] = ResultMap(speeds, value_kind="speed")
         return result
 
     def checks(

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Result", "to_builtin"]
+__all__ = ["Result", "ResultMap", "to_builtin"]
 
 
 def to_builtin(value: Any) -> Any:
@@ -62,3 +62,20 @@ class Result:
         fields whose placeholder is not NaN, and says why. Default: none.
         """
         return {}
+
+
+class ResultMap(dict):
+    """Results or values keyed by names the case gives (vehicles, models), where a
+    frozen dataclass's fixed fields cannot hold them; ``value_kind`` is the quantity
+    kind of its bare values, for the Monte-Carlo statistics (as ``field_kinds``).
+
+    Examples
+    --------
+    >>> speeds = ResultMap({"searle": 9.5, "collins": 10.1}, value_kind="speed")
+    >>> speeds["collins"], speeds.value_kind
+    (10.1, 'speed')
+    """
+
+    def __init__(self, items: Any = (), value_kind: str | None = None) -> None:
+        super().__init__(items)
+        self.value_kind = value_kind
