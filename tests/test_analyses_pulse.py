@@ -54,13 +54,13 @@ def s5_file(tmp_path_factory):
 def test_csv_pulse_reproduces_s5(s5_file):
     # Unfiltered: the §5 numbers as in test_pulse.py (1e-4: the force drop at max crush).
     out = analyse_test(s5_file, unit="g", time_unit="ms", impact_speed=V0, cfc=None)
-    p = out.result["pulse"]
-    d = out.result["spring_diagram"]
+    p = out.result.pulse
+    d = out.result.spring_diagram
     assert p.delta_v == pytest.approx((1 + K) * V0, rel=1e-4)
     assert p.max_crush == pytest.approx(V0 / math.sqrt(W2), rel=1e-5)
     assert d.loading_stiffness_per_mass == pytest.approx(W2, rel=1e-5)
     assert d.compression_duration == pytest.approx(0.0594, abs=5e-5)
-    assert out.result["barrier"] is None
+    assert out.result.barrier is None
     assert not [c for c in out.checks if c.passed is False]
     json.dumps(out.to_dict(), allow_nan=False)
 
@@ -70,11 +70,11 @@ def test_csv_pulse_filtered_keeps_the_integral(tmp_path):
     path = s5_csv(tmp_path / "uniform.csv", uniform=True)
     raw = analyse_test(path, unit="g", time_unit="ms", impact_speed=V0, cfc=None)
     filt = analyse_test(path, unit="g", time_unit="ms", impact_speed=V0, cfc=60)
-    assert filt.result["pulse"].delta_v == pytest.approx(raw.result["pulse"].delta_v, rel=5e-3)
-    assert filt.result["pulse"].max_crush == pytest.approx(raw.result["pulse"].max_crush, rel=5e-3)
+    assert filt.result.pulse.delta_v == pytest.approx(raw.result.pulse.delta_v, rel=5e-3)
+    assert filt.result.pulse.max_crush == pytest.approx(raw.result.pulse.max_crush, rel=5e-3)
     # ...while the drop at maximum crush is smoothed: 1 ms after it the raw pulse has fallen
     # to c'δ = 79.5 m/s², the filtered one not yet.
-    p_raw, p_filt = raw.result["pulse"], filt.result["pulse"]
+    p_raw, p_filt = raw.result.pulse, filt.result.pulse
     i = np.searchsorted(p_raw.time, 0.5 * math.pi / math.sqrt(W2) + 1e-3)
     assert p_raw.deceleration[i] < 80.0 < p_filt.deceleration[i]
 
@@ -84,16 +84,16 @@ def test_csv_needs_units_but_no_impact_speed_for_delta_v(s5_file):
         analyse_test(s5_file)
     # ΔV is the integral of the acceleration: no impact speed needed (§5: (1 + k) v0).
     out = analyse_test(s5_file, unit="g", time_unit="ms", cfc=None)
-    dv = out.result["delta_v"]
+    dv = out.result.delta_v
     assert dv.delta_v == pytest.approx((1 + K) * V0, rel=1e-4)
-    assert out.result["pulse"] is None and out.result["spring_diagram"] is None
+    assert out.result.pulse is None and out.result.spring_diagram is None
     assert any("needs none" in w and "crush" in w for w in out.warnings)
     assert out.figures[0].draw("si") is not None
 
 
 def test_nhtsa_10146_barrier_test(shipped_data):
     out = analyse_test(shipped_data / "nhtsa" / "v10146")
-    p, b = out.result["pulse"], out.result["barrier"]
+    p, b = out.result.pulse, out.result.barrier
     assert out.type == "crash_test_pulse" and out.name == "pulse-10146"
     # The default channels are the rear-seat crossmembers (no c.g. sensor in NCAP tests).
     assert "FLLR" in out.tables[0].note and "FLRR" in out.tables[0].note
@@ -101,9 +101,9 @@ def test_nhtsa_10146_barrier_test(shipped_data):
     assert b.mass == 1719.0
     assert not [c.name for c in out.checks if c.passed is False]
     assert any("LC0601" in w for w in out.warnings)  # the two dead wall cells are reported
-    law = out.result["bilinear_spring"]
+    law = out.result.bilinear_spring
     assert law.loading_stiffness == pytest.approx(
-        1719.0 * out.result["spring_diagram"].loading_stiffness_per_mass
+        1719.0 * out.result.spring_diagram.loading_stiffness_per_mass
     )
     json.dumps(out.to_dict(), allow_nan=False)
     names = {f.name for f in out.figures}
@@ -130,13 +130,13 @@ def test_nhtsa_10146_same_as_core(shipped_data):
     out = analyse_test(
         shipped_data / "nhtsa" / "v10146", channels=[93, 94], cfc=60, at="max_delta_v"
     )
-    assert out.result["pulse"].delta_v == pytest.approx(core.delta_v, rel=1e-12)
-    assert out.result["pulse"].max_crush == pytest.approx(core.max_crush, rel=1e-12)
+    assert out.result.pulse.delta_v == pytest.approx(core.delta_v, rel=1e-12)
+    assert out.result.pulse.max_crush == pytest.approx(core.max_crush, rel=1e-12)
 
 
 def test_nhtsa_07292_pair(shipped_data):
     out = analyse_test(shipped_data / "nhtsa" / "v07292")
-    r = out.result["pair"]
+    r = out.result.pair
     assert r.delta_v1 < 0 < r.delta_v2
     assert any("against vehicle 1's travel" in w for w in out.warnings)  # head-on partner
     # At one reading time the x records disagree with momentum by 36 % (test_pulse.py): the
@@ -188,12 +188,12 @@ def test_csv_unit_message_and_time_unit_for_nhtsa(s5_file, shipped_data):
     with pytest.raises(InputError, match="unit 'g': applies to CSV files only"):
         analyse_test(folder, unit="g")
     # "s" is the CLI's default (and what NHTSA files use): accepted
-    assert analyse_test(folder, time_unit="s").result["pulse"] is not None
+    assert analyse_test(folder, time_unit="s").result.pulse is not None
 
 
 def test_nhtsa_07292_no_common_velocity_no_time_of_max_approach(shipped_data):
     out = analyse_test(shipped_data / "nhtsa" / "v07292")
-    assert not bool(np.all(out.result["pair"].common_velocity_reached))
+    assert not bool(np.all(out.result.pair.common_velocity_reached))
     rows = {r[0]: r[1] for r in out.tables[1].rows}
     assert rows["common velocity reached"] == "no"
     assert rows["time of maximum mutual approach"] == "not reached"
@@ -219,10 +219,10 @@ def test_crash_test_pulse_is_a_case_file_analysis(s5_file):
     (out,) = run_case(_pulse_case(s5_file, ", impact_speed: '13.42 m/s'"))
     direct = analyse_test(s5_file, unit="g", time_unit="ms", impact_speed=V0, cfc=None)
     assert out.name == "s5" and out.type == "crash_test_pulse"
-    assert out.result["pulse"].delta_v == pytest.approx((1 + K) * V0, rel=1e-4)
+    assert out.result.pulse.delta_v == pytest.approx((1 + K) * V0, rel=1e-4)
     # the case-file analysis is the CLI job: the same numbers
-    assert out.result["pulse"].delta_v == pytest.approx(direct.result["pulse"].delta_v, rel=1e-12)
-    assert out.result["pulse"].restitution == pytest.approx(K, abs=1e-3)
+    assert out.result.pulse.delta_v == pytest.approx(direct.result.pulse.delta_v, rel=1e-12)
+    assert out.result.pulse.restitution == pytest.approx(K, abs=1e-3)
 
 
 def test_crash_test_pulse_refuses_an_uncertain_window(s5_file):

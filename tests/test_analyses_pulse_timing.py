@@ -67,7 +67,7 @@ def test_nhtsa_10146_delta_v_at_end_of_contact_and_at_max(t10146):
     assert d["t"][i_max] == pytest.approx(0.113, abs=1e-3)
 
     out = analyse_test(d["folder"])  # at: end_of_contact (default)
-    p = out.result["pulse"]
+    p = out.result.pulse
     assert p.reading_instant == "end_of_contact"
     assert p.reading_method.startswith("barrier load cells")
     assert p.reading_time == d["t"][i_contact]
@@ -83,19 +83,19 @@ def test_nhtsa_10146_delta_v_at_end_of_contact_and_at_max(t10146):
     assert rows["ΔV read at"].startswith("end of contact (barrier load cells")
     assert rows["reading time"].si == p.reading_time
     # The barrier's impulse is read at the same instant as ΔV.
-    b = out.result["barrier"]
+    b = out.result.barrier
     assert b.impulse == pytest.approx(impulse[i_contact], rel=1e-9)
     assert b.momentum_change == pytest.approx(d["mass"] * dv[i_contact], rel=1e-9)
 
-    at_max = analyse_test(d["folder"], at="max_delta_v").result["pulse"]
+    at_max = analyse_test(d["folder"], at="max_delta_v").result.pulse
     assert at_max.reading_time == d["t"][i_max]
     assert at_max.delta_v == pytest.approx(dv[i_max], rel=1e-9)
 
-    end = analyse_test(d["folder"], at="end_of_record").result["pulse"]
+    end = analyse_test(d["folder"], at="end_of_record").result.pulse
     assert end.reading_time == d["t"][-1]
     assert end.delta_v == pytest.approx(dv[-1], rel=1e-9)
 
-    given = analyse_test(d["folder"], at=0.12).result["pulse"]
+    given = analyse_test(d["folder"], at=0.12).result.pulse
     i = int(np.argmin(np.abs(d["t"] - 0.12)))
     assert given.reading_instant == "time" and given.reading_time == pytest.approx(0.12)
     assert given.delta_v == pytest.approx(dv[i], rel=1e-9)
@@ -113,7 +113,7 @@ def test_case_file_at_and_its_errors(shipped_data):
         )
 
     (out,) = run_case(case(", at: '120 ms'"))
-    assert out.result["pulse"].reading_time == pytest.approx(0.12)
+    assert out.result.pulse.reading_time == pytest.approx(0.12)
     with pytest.raises(CaseFileError, match="at"):
         case(", at: sometime")
     with pytest.raises(CaseFileError, match="at cannot be uncertain"):
@@ -146,7 +146,7 @@ def test_nhtsa_07292_one_separation_time(shipped_data):
     i_sep = int(np.argmax(dv2 - dv1))  # largest separation speed v2 − v1
 
     out = analyse_test(folder)
-    r = out.result["pair"]
+    r = out.result.pair
     # One instant for both vehicles (before: 0.151 s and 0.078 s).
     assert r.reading_time == t[i_sep] == pytest.approx(0.0787, abs=5e-4)
     assert r.delta_v1 == pytest.approx(dv1[i_sep], rel=1e-9)
@@ -176,7 +176,7 @@ def test_nhtsa_07292_one_separation_time(shipped_data):
 
     # From the contact force of both records: the same instant here (equal masses, 1 ms).
     with_force = analyse_test(folder, contact_end_from="force", severity=True)
-    force = with_force.result["pair"]
+    force = with_force.result.pair
     assert force.reading_time == pytest.approx(r.reading_time, abs=1e-3)
     assert force.reading_method.startswith("contact force")
     # Each vehicle's severity from its own x record (vehicle frame): the x-only ASI is the
@@ -185,7 +185,7 @@ def test_nhtsa_07292_one_separation_time(shipped_data):
     for key, a in (("severity_vehicle_1", a1), ("severity_vehicle_2", -a2)):
         v_t = trapezoid_sums(t, a)
         asi = np.max(np.abs(v_t[n:] - v_t[:-n])) / 0.05 / (12 * G)
-        assert with_force.result[key]["asi"].asi == pytest.approx(asi, rel=1e-9)
+        assert getattr(with_force.result, key).asi.asi == pytest.approx(asi, rel=1e-9)
     titles = [tb.title for tb in with_force.tables]
     assert sum(tt.startswith("Occupant severity of vehicle") for tt in titles) == 2
     # The largest ΔV is no instant of one contact.
@@ -216,8 +216,8 @@ def test_pre_trigger_offset_remove_or_keep_closed_form(tmp_path):
     exact = 2 * amp * G * dur / math.pi  # ∫ A sin(πt/T) dt over [0, T]
     t_end = 0.15
     opts = {"unit": "g", "cfc": None, "at": "end_of_record"}
-    removed = analyse_test(path, **opts).result["delta_v"]
-    kept = analyse_test(path, pre_trigger_offset="keep", **opts).result["delta_v"]
+    removed = analyse_test(path, **opts).result.delta_v
+    kept = analyse_test(path, pre_trigger_offset="keep", **opts).result.delta_v
     # Trapezoids on a half-sine at 10 kHz: error (πΔt/T)²/12 = 1.3e-6 relative.
     assert removed.delta_v == pytest.approx(exact, rel=2e-6)
     # Kept, the offset c (forward, +x) is integrated over [0, t_end]: ΔV − c·g·t_end.
@@ -230,10 +230,10 @@ def test_csv_columns_by_name_and_number(tmp_path):
     path = half_sine_csv(tmp_path / "two.csv", extra_columns=True)
     exact = 2 * 20.0 * G * 0.08 / math.pi
     opts = {"unit": "g", "cfc": None, "at": "end_of_record"}
-    by_name = analyse_test(path, column="ax_g", **opts).result["delta_v"]
-    by_number = analyse_test(path, column=2, **opts).result["delta_v"]
-    by_text = analyse_test(path, column="2", **opts).result["delta_v"]
-    y = analyse_test(path, column="AY_G", **opts).result["delta_v"]
+    by_name = analyse_test(path, column="ax_g", **opts).result.delta_v
+    by_number = analyse_test(path, column=2, **opts).result.delta_v
+    by_text = analyse_test(path, column="2", **opts).result.delta_v
+    y = analyse_test(path, column="AY_G", **opts).result.delta_v
     assert by_name.delta_v == pytest.approx(exact, rel=2e-6)
     assert by_number.delta_v == by_name.delta_v == by_text.delta_v
     assert y.delta_v == pytest.approx(0.5 * exact, rel=2e-6)
@@ -260,15 +260,15 @@ def test_csv_delta_v_needs_no_impact_speed_and_crush_does(tmp_path):
     path = half_sine_csv(tmp_path / "one.csv")
     exact = 2 * 20.0 * G * 0.08 / math.pi
     out = analyse_test(path, unit="g", cfc=None)
-    dv = out.result["delta_v"]
+    dv = out.result.delta_v
     assert dv.delta_v == pytest.approx(exact, rel=2e-6)  # trapezoids: 1.3e-6
     # no force record: the end of contact is the largest ∫b dt, and says so
     assert dv.reading_instant == "end_of_contact" and "m·b" in dv.reading_method
     assert dv.reading_time == pytest.approx(0.08, abs=1e-4)
     assert any("impact speed" in w and "crush" in w for w in out.warnings)
     with_speed = analyse_test(path, unit="g", cfc=None, impact_speed=exact / 1.1)
-    assert with_speed.result["pulse"].delta_v == pytest.approx(exact, rel=2e-6)
-    assert with_speed.result["pulse"].restitution == pytest.approx(0.1, abs=1e-5)
+    assert with_speed.result.pulse.delta_v == pytest.approx(exact, rel=2e-6)
+    assert with_speed.result.pulse.restitution == pytest.approx(0.1, abs=1e-5)
 
 
 def test_figures_in_g(tmp_path):
@@ -300,15 +300,15 @@ def test_severity_of_a_rectangular_pulse_closed_form(tmp_path):
     amp_g, dur = 15.0, 0.12
     path = rectangle_csv(tmp_path / "rect.csv", amp_g, dur)
     out = analyse_test(path, unit="g", cfc=None, severity=True)
-    s = out.result["severity"]
+    s = out.result.severity
     # ASI from x only: the 50 ms mean is A wherever the window fits: A / 12 g.
-    assert s["asi"].asi == pytest.approx(amp_g / 12.0, rel=1e-6)
+    assert s.asi.asi == pytest.approx(amp_g / 12.0, rel=1e-6)
     # Free occupant: x = A t²/2 reaches 0.6 m at t* = √(1.2/A), OIV = A t* (t* < 120 ms).
     a = amp_g * G
     t_star = math.sqrt(2 * 0.6 / a)
-    assert s["oiv"].time_of_occupant_impact == pytest.approx(t_star, rel=1e-4)
-    assert abs(s["oiv"].occupant_impact_velocity_x) == pytest.approx(a * t_star, rel=1e-4)
-    assert s["thiv"].thiv == pytest.approx(a * t_star, rel=1e-4)  # no yaw: THIV = OIV
+    assert s.oiv.time_of_occupant_impact == pytest.approx(t_star, rel=1e-4)
+    assert abs(s.oiv.occupant_impact_velocity_x) == pytest.approx(a * t_star, rel=1e-4)
+    assert s.thiv.thiv == pytest.approx(a * t_star, rel=1e-4)  # no yaw: THIV = OIV
     titles = [tb.title for tb in out.tables]
     assert "Occupant severity of vehicle 1" in titles
     table = out.tables[titles.index("Occupant severity of vehicle 1")]
@@ -320,12 +320,12 @@ def test_severity_of_nhtsa_10146_is_the_occupant_severity_analysis(shipped_data)
     from crashrecon.solve import run_case
 
     out = analyse_test(shipped_data / "nhtsa" / "v10146", severity=True, end_time=0.25)
-    mine = out.result["severity"]
+    mine = out.result.severity
     case = example_case("occupant-severity-nhtsa-10146")
     case = type(case)(**{**case.__dict__, "analyses": case.analyses[:1]})
     (theirs,) = run_case(case)
     for key, field in (("asi", "asi"), ("thiv", "thiv"), ("olc", "olc")):
-        assert getattr(mine[key], field) == pytest.approx(
+        assert getattr(getattr(mine, key), field) == pytest.approx(
             getattr(getattr(theirs.result, key), field), rel=1e-9
         )
 
@@ -347,7 +347,7 @@ def test_severity_in_monte_carlo_and_reports(tmp_path):
     np.testing.assert_allclose(mc.samples_of("p.pulse.restitution"), dv / v0 - 1, rtol=1e-12)
     # The indices are those of the record, which the drawn speed does not change.
     (nominal,) = mc.outputs
-    assert nominal.result["severity"]["asi"].asi == pytest.approx(15.0 / 12.0, rel=1e-6)
+    assert nominal.result.severity.asi.asi == pytest.approx(15.0 / 12.0, rel=1e-6)
     json.dumps(nominal.to_dict(), allow_nan=False)
 
     from crashrecon.jobs import report_text

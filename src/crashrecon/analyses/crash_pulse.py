@@ -4,7 +4,13 @@ A case file names it like any other analysis (``type: crash_test_pulse`` with
 ``data:`` a test folder or file), so it runs in ``crashrecon solve``, reports
 and Monte Carlo (``impact_speed`` and ``mass`` may be distributions: the
 record is one measurement, the stated speed and mass may be uncertain);
-``crashrecon pulse PATH`` is a thin command over :func:`analyse_test`.
+``crashrecon pulse PATH`` is a thin command over :func:`analyse_test`, which
+runs the same three steps as the case-file type (:class:`CrashTestPulseAdapter`):
+
+(a) :func:`read_test_inputs` reads the test once and conditions its pulse(s);
+(b) the core calls on them give a :class:`CrashTestPulse` (arrays of drawn
+    speeds and masses in Monte Carlo);
+(c) the tables, checks, warnings and figures of that result.
 
 :func:`analyse_test` reads a test folder or file (NHTSA EV5, ISO-MME or a CSV
 pulse, via :mod:`crashrecon.io`), removes the pre-trigger offset (or keeps
@@ -39,15 +45,26 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from crashrecon.adapter import Adapter, CoreInputs
 from crashrecon.analyses._common import v
 from crashrecon.case import AnalysisSpec, Case, Quantity, register_analysis
 from crashrecon.core import pulse as core
 from crashrecon.core import severity as sev
+from crashrecon.core._result import Result, to_builtin
 from crashrecon.core.constants import STANDARD_GRAVITY
+from crashrecon.core.springs import IdealisedLaw
 from crashrecon.errors import CrashReconError, DataFileError, InputError, NoSolutionError
 from crashrecon.output import AnalysisOutput, Check, FigureSpec, Table
 
-__all__ = ["CrashTestPulseSpec", "analyse_test", "default_channels", "run_crash_test_pulse"]
+__all__ = [
+    "CrashTestPulse",
+    "CrashTestPulseAdapter",
+    "CrashTestPulseSpec",
+    "PulseSeverity",
+    "analyse_test",
+    "default_channels",
+    "read_test_inputs",
+]
 
 TYPE = "crash_test_pulse"
 REFERENCES = (
@@ -244,9 +261,10 @@ def analyse_test(
     Returns
     -------
     crashrecon.output.AnalysisOutput
-        ``result`` is a dict of the core results (``pulse``,
-        ``spring_diagram``, ``barrier``, ``delta_v`` when there is no impact
-        speed; or ``pair`` for two vehicles; ``severity`` when asked for).
+        ``result`` is a :class:`CrashTestPulse` of the core results
+        (``pulse``, ``spring_diagram``, ``barrier``, ``delta_v`` when there is
+        no impact speed; or ``pair`` for two vehicles; ``severity`` when asked
+        for).
 
     Raises
     ------
@@ -259,6 +277,60 @@ def analyse_test(
     NoSolutionError
         The vehicle does not stop against the barrier (see
         :func:`crashrecon.core.pulse.analyse_pulse`).
+    """
+    x = read_test_inputs(
+        path,
+        vehicle=vehicle,
+        channels=channels,
+        column=column,
+        cfc=cfc,
+        impact_speed=impact_speed,
+        mass=mass,
+        start_time=start_time,
+        end_time=end_time,
+        at=at,
+        contact_end_from=contact_end_from,
+        pre_trigger_offset=pre_trigger_offset,
+        acceleration_unit=acceleration_unit,
+        severity=severity,
+        unit=unit,
+        time_unit=time_unit,
+        name=name,
+        title=title,
+    )
+    adapter = CrashTestPulseAdapter()
+    return adapter.present(None, None, x, adapter.compute(x))
+
+
+def read_test_inputs(
+    path: str | Path,
+    *,
+    vehicle: int | None = None,
+    channels: Sequence[int] | None = None,
+    column: int | str | None = None,
+    cfc: float | None = 60,
+    impact_speed: Any = None,
+    mass: Any = None,
+    start_time: float = 0.0,
+    end_time: float | None = None,
+    at: str | float = "end_of_contact",
+    contact_end_from: str = "relative_velocity",
+    pre_trigger_offset: str = "remove",
+    acceleration_unit: str = "display",
+    severity: bool = False,
+    unit: str | None = None,
+    time_unit: str | None = None,
+    name: str | None = None,
+    title: str | None = None,
+    prefix: str | None = None,
+) -> CoreInputs:
+    """Step (a) of :func:`analyse_test` (its parameters, see there): the test read
+    once, its pulse(s) conditioned, and the core inputs with what the file says.
+
+    ``impact_speed`` and ``mass``, when given, are read from ``prefix.impact_speed``
+    and ``prefix.mass`` (a case file's ``analyses.<name>``; None from the CLI),
+    the inputs a Monte-Carlo run may draw; the record itself is one measurement
+    and travels without a path.
     """
     from crashrecon.analyses.signals import csv_units
     from crashrecon.io import detect_format, read_test
@@ -294,9 +366,14 @@ def analyse_test(
     opts = _Options(
         cfc, start_time, end_time, at, contact_end_from, pre_trigger_offset, acceleration_unit
     )
+    x = CoreInputs()
+    for key, value in (("test", test), ("label", label), ("opts", opts), ("severity", severity)):
+        x.read(key, value)
+    x.read("name", name)
+    x.read("title", title)
     pair = vehicle is None and len(test.vehicles) >= 2 and test.barrier is None
     if pair:
-        records, out = _pair(test, label, channels, opts)
+        _read_pair(x, test, channels, opts)
     else:
         if vehicle is not None and len(test.vehicles) >= 2 and test.barrier is None:
             raise InputError(
@@ -305,22 +382,11 @@ def analyse_test(
                 reason="is part of a vehicle-to-vehicle test, whose vehicles do not stop "
                 "against a barrier; leave the vehicle out to analyse both together",
             )
-        records, out = _single(
-            test,
-            label,
-            1 if vehicle is None else vehicle,
-            channels,
-            column,
-            impact_speed,
-            mass,
-            opts,
-        )
-    if severity:
-        out = _with_severity(out, records, opts)
-    return _named(out, name, title)
+        number = 1 if vehicle is None else vehicle
+        _read_single(x, test, number, channels, column, impact_speed, mass, opts, prefix)
+    return x
 
 
-#: ``pre_trigger_offset`` values.
 PRE_TRIGGER_OFFSET = ("remove", "keep")
 #: ``acceleration_unit`` values of the figures.
 ACCELERATION_UNITS = ("display", "g")
@@ -340,10 +406,6 @@ class _Options:
         filt = f"CFC {self.cfc:g}" if self.cfc is not None else "unfiltered"
         kept = "pre-trigger offset kept" if self.offset == "keep" else "pre-trigger offset removed"
         return f"{filt}; {kept}"
-
-
-def _named(out: AnalysisOutput, name: str | None, title: str | None) -> AnalysisOutput:
-    return dataclasses.replace(out, name=name or out.name, title=title or out.title)
 
 
 def _vehicle_info(test: Any, number: int):
@@ -401,42 +463,327 @@ def _barrier_force(test, t, m, opts, warnings):
     return force
 
 
-def _single(test, label, number, numbers, column, impact_speed, mass, opts):
+def _read_single(x, test, number, numbers, column, impact_speed, mass, opts, prefix) -> None:
+    """Step (a) of a barrier test or a CSV pulse: the vehicle's pulse (and the wall's
+    force), its impact speed and mass (from ``prefix`` when the case gives them)."""
     info = _vehicle_info(test, number)
     chans = _pick(test, number, numbers, column)
-    v0 = impact_speed
-    if v0 is None and info is not None:
-        v0 = info.impact_speed
+    v0, v0_path = impact_speed, None if prefix is None else f"{prefix}.impact_speed"
     if v0 is None:
-        v0 = chans[0].initial_velocity
+        v0_path = None  # the file's value: one measurement, not drawn
+        if info is not None:
+            v0 = info.impact_speed
+        if v0 is None:
+            v0 = chans[0].initial_velocity
     if v0 is None and test.format != "csv":
         raise InputError(
             "impact_speed", None, reason="is not in the file; give it (e.g. --speed '48.3 km/h')"
         )
-    m = mass if mass is not None else (info.test_mass if info is not None else None)
+    m, m_path = mass, None if prefix is None else f"{prefix}.mass"
+    if m is None:
+        m, m_path = (info.test_mass if info is not None else None), None
     t, a = _condition(chans, opts.cfc, opts.offset)
     warnings: list[str] = []
     who = _vehicle_label(number, info)
-    chan_text = ", ".join(c.label for c in chans)
-    note = f"{chan_text}; {opts.conditioning()}; window from {opts.start_time:g} s"
-    window = {"start_time": opts.start_time, "end_time": opts.end_time, "at": opts.at}
-    records = [("vehicle", who, t, a)]
+    x.read("info", info)
+    x.read("who", who)
+    x.read(
+        "note",
+        f"{', '.join(c.label for c in chans)}; {opts.conditioning()}; window from "
+        f"{opts.start_time:g} s",
+    )
+    x.read("time", t)
+    x.read("acceleration", a)
     if v0 is None:
-        return records, _delta_v_only(test, label, who, t, a, window, note, opts)
-    result: dict[str, Any] = {}
-    force = _barrier_force(test, t, m, opts, warnings)
+        x.read("layout", "delta_v")  # mass is of no use without a speed: not read
+    else:
+        x.read("layout", "barrier")
+        x.read("impact_speed", v0, v0_path)
+        x.read("mass", m, m_path)
+        x.read("barrier_force", _barrier_force(test, t, m, opts, warnings))
+    x.read("read_warnings", tuple(warnings))
+
+
+def _read_pair(x, test, numbers, opts) -> None:
+    """Step (a) of a vehicle-to-vehicle test: both pulses, speeds and masses, the file's."""
+    infos = (test.vehicle(1), test.vehicle(2))
+    if numbers:
+        picked = [test.channel(number=n) for n in numbers]
+        by_vehicle = {
+            1: [c for c in picked if c.vehicle == 1],
+            2: [c for c in picked if c.vehicle == 2],
+        }
+        for k, chans in by_vehicle.items():
+            if not chans:
+                raise InputError(
+                    "channel",
+                    ", ".join(map(str, numbers)),
+                    reason=f"names no channel of vehicle {k}; give one per vehicle",
+                )
+    else:
+        by_vehicle = {1: default_channels(test, 1), 2: default_channels(test, 2)}
+    t1, a1 = _condition(by_vehicle[1], opts.cfc, opts.offset)
+    t2, a2 = _condition(by_vehicle[2], opts.cfc, opts.offset)
+    if t1.shape != t2.shape or not np.allclose(t1, t2, rtol=0, atol=1e-9):
+        raise DataFileError(f"{test.source}: the two vehicles' channels have different time bases")
+    v1 = infos[0].impact_speed
+    if v1 is None:
+        raise InputError("impact_speed", None, reason="of vehicle 1 is not in the file")
+    # The partner's x axis points along or against vehicle 1's travel; the impulse on it
+    # is along vehicle 1's travel, which fixes the sign (a head-on partner is reversed).
+    i0 = np.searchsorted(t2, opts.start_time)
+    i1 = t2.size if opts.end_time is None else np.searchsorted(t2, opts.end_time, side="right")
+    own = float(np.trapezoid(a2[i0:i1], t2[i0:i1]))
+    x.read("layout", "pair")
+    x.read("infos", infos)
+    x.read("names", tuple(_vehicle_label(i.number, i) for i in infos))
+    x.read(
+        "channel_text",
+        "; ".join(
+            f"vehicle {k}: " + ", ".join(c.label for c in chans) for k, chans in by_vehicle.items()
+        ),
+    )
+    x.read("time", t1)
+    x.read("acceleration_1", a1)
+    x.read("acceleration_2", a2)  # as recorded (the severity of its own pulse)
+    x.read("sign", 1.0 if own >= 0 else -1.0)
+    # the file's speeds and masses: one test, not drawn (impact_speed and mass of a
+    # case apply to one vehicle against a barrier)
+    x.read("v1", v1)
+    x.read("v2", infos[1].impact_speed or 0.0)
+    x.read("m1", infos[0].test_mass)
+    x.read("m2", infos[1].test_mass)
+    x.read("read_warnings", ())
+
+
+# --------------------------------------------------------------------------- (b) result
+
+
+@dataclasses.dataclass(frozen=True)
+class PulseSeverity(Result):
+    """Occupant severity indices of one x-acceleration record (vehicle frame), SI:
+    the core's results (:mod:`crashrecon.core.severity`), ``None`` for an index the
+    record does not give (``missing`` says why, one line per index)."""
+
+    asi: sev.AccelerationSeverity | None = None
+    thiv: sev.HeadImpact | None = None
+    oiv: sev.FlailSpace | None = None
+    olc: sev.OccupantLoad | None = None
+    missing: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return to_builtin({k: getattr(self, k) for k in ("asi", "thiv", "oiv", "olc")})
+
+
+@dataclasses.dataclass(frozen=True)
+class CrashTestPulse(Result):
+    """The core results of a measured crash test (SI; ``None`` where the layout
+    has none; :mod:`crashrecon.core.pulse`).
+
+    A barrier test or CSV pulse with an impact speed: ``pulse``,
+    ``spring_diagram`` (None when the record has none: ``why_no_spring_diagram``),
+    ``barrier`` (load-cell wall), ``bilinear_spring`` (with a mass); without an
+    impact speed ``delta_v`` alone; two vehicles ``pair``. ``severity`` (one
+    vehicle) or ``severity_vehicle_1`` and ``severity_vehicle_2``: the occupant
+    severity indices of the pulse(s), when asked for.
+    """
+
+    pulse: core.PulseAnalysis | None = None
+    spring_diagram: core.PulseSpringDiagram | None = None
+    barrier: core.BarrierTest | None = None
+    bilinear_spring: IdealisedLaw | None = None
+    delta_v: core.PulseDeltaV | None = None
+    pair: core.TwoVehiclePulses | None = None
+    severity: PulseSeverity | None = None
+    severity_vehicle_1: PulseSeverity | None = None
+    severity_vehicle_2: PulseSeverity | None = None
+    why_no_spring_diagram: str | None = None
+    why_no_bilinear_spring: str | None = None
+
+    def _keys(self) -> tuple[str, ...]:
+        if self.pair is not None:
+            keys: tuple[str, ...] = ("pair",)
+        elif self.delta_v is not None:
+            keys = ("delta_v", "pulse", "spring_diagram", "barrier")
+        else:
+            keys = ("pulse", "spring_diagram", "barrier")
+            keys += ("bilinear_spring",) if self.bilinear_spring is not None else ()
+        severities = ("severity", "severity_vehicle_1", "severity_vehicle_2")
+        return keys + tuple(k for k in severities if getattr(self, k) is not None)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The results of the layout (the JSON's ``result``), in SI."""
+        out = {}
+        for key in self._keys():
+            value = getattr(self, key)
+            out[key] = value.to_dict() if hasattr(value, "to_dict") else to_builtin(value)
+        return out
+
+
+def _window(x: CoreInputs) -> dict[str, Any]:
+    o = x.opts
+    return {"start_time": o.start_time, "end_time": o.end_time, "at": o.at}
+
+
+def _records(x: CoreInputs) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
+    """``(result key, who, time, acceleration)`` of the pulse(s), for the severity."""
+    if x.layout == "pair":
+        return [
+            ("severity_vehicle_1", x.names[0], x.time, x.acceleration_1),
+            ("severity_vehicle_2", x.names[1], x.time, x.acceleration_2),
+        ]
+    return [("severity", x.who, x.time, x.acceleration)]
+
+
+def _compute_single(x: CoreInputs) -> dict[str, Any]:
+    window = _window(x)
+    if x.layout == "delta_v":
+        return {"delta_v": core.pulse_delta_v(x.time, x.acceleration, **window)}
+    out: dict[str, Any] = {}
+    t, a, v0, m = x.time, x.acceleration, x.impact_speed, x.mass
     barrier = None
-    if force is not None:
-        barrier = core.analyse_barrier_test(t, force, a, v0, m, **window)
+    if x.barrier_force is not None:
+        barrier = core.analyse_barrier_test(t, x.barrier_force, a, v0, m, **window)
     p = barrier.pulse if barrier is not None else core.analyse_pulse(t, a, v0, **window)
-    result["pulse"] = p
+    out.update(pulse=p, barrier=barrier)
     try:
-        diagram = core.spring_diagram(p)
+        out["spring_diagram"] = diagram = core.spring_diagram(p)
     except NoSolutionError as exc:
         diagram = None
-        warnings.append(f"no spring diagram: {exc}")
-    result["spring_diagram"] = diagram
-    result["barrier"] = barrier
+        out["why_no_spring_diagram"] = str(exc)
+    if diagram is not None and m is not None:
+        try:
+            out["bilinear_spring"] = core.bilinear_equivalent(diagram, m)
+        except (InputError, NoSolutionError) as exc:
+            # e.g. a stated impact speed far from the record's: no consistent spring
+            out["why_no_bilinear_spring"] = str(exc)
+    return out
+
+
+def _compute_pair(x: CoreInputs) -> dict[str, Any]:
+    o = x.opts
+    pair = core.analyse_two_vehicle_pulses(
+        x.time,
+        x.acceleration_1,
+        x.sign * x.acceleration_2,
+        x.v1,
+        x.v2,
+        x.m1,
+        x.m2,
+        start_time=o.start_time,
+        end_time=o.end_time,
+        at=o.at,
+        contact_end_from=o.contact_end_from,
+    )
+    return {"pair": pair}
+
+
+# --------------------------------------------------------------------------- (c) tables
+
+
+def _checks_single(x: CoreInputs, res: CrashTestPulse) -> list[Check]:
+    p, diagram, barrier, info = res.pulse, res.spring_diagram, res.barrier, x.info
+    checks: list[Check] = []
+    if p is None:
+        return checks
+    if info is not None and info.max_crush:
+        checks.append(
+            Check(
+                "maximum dynamic crush exceeds the measured static crush",
+                p.max_crush > info.max_crush,
+                v(p.max_crush, "crush"),
+                v(info.max_crush, "crush"),
+                "dynamic > static",
+                "the structure springs back after the impact",
+            )
+        )
+    if diagram is not None:
+        checks.append(
+            Check(
+                "area of the spring diagram equals v0²/2 · (1 − k²)",
+                np.abs(diagram.energy_residual) < 1e-3,
+                v(diagram.enclosed_area, "energy_per_mass"),
+                v(diagram.expected_enclosed_area, "energy_per_mass"),
+                "1e-3 relative",
+                "areas integrated over the crush against the energy from the velocity",
+            )
+        )
+    if barrier is not None:
+        checks += [
+            Check(
+                "barrier impulse equals the vehicle's momentum change m·ΔV",
+                np.abs(barrier.impulse_ratio - 1.0) <= 0.05,
+                v(barrier.impulse, "impulse"),
+                v(barrier.momentum_change, "impulse"),
+                "5 %",
+                "independent sensors, both to the reading time; missing cells and tyre forces",
+            ),
+            Check(
+                "barrier impulse to maximum crush equals m·v0 (the file's speed)",
+                np.abs(barrier.compression_impulse_ratio - 1.0) <= 0.05,
+                v(barrier.compression_impulse, "impulse"),
+                v(barrier.impact_momentum, "impulse"),
+                "5 %",
+            ),
+            Check(
+                "barrier work ∫F ds against the energy lost",
+                None,
+                v(barrier.barrier_work, "energy"),
+                v(barrier.energy_loss, "energy"),
+                "",
+                "informative: the wall force acts on the front structure, not on the "
+                "instrumented point",
+            ),
+        ]
+    return checks
+
+
+def _check_pair(r: core.TwoVehiclePulses) -> Check:
+    return Check(
+        "momentum: m1·Δv1 = −m2·Δv2 at the one reading time",
+        np.abs(r.momentum_residual) <= 0.10,
+        v(r.momentum1, "impulse"),
+        v(-r.momentum2, "impulse"),
+        "10 %",
+        "c.g. sensors of a real test: yaw, offset angle, spikes",
+    )
+
+
+def _severity_of(t: np.ndarray, a: np.ndarray) -> PulseSeverity:
+    """ASI, THIV/PHD, OIV/ORA and OLC of one x-acceleration record (vehicle frame)."""
+    out: dict[str, Any] = {}
+    missing: list[str] = []
+    for key, fn in (
+        ("asi", lambda: sev.acceleration_severity_index(t, a, keep_histories=False)),
+        ("thiv", lambda: sev.theoretical_head_impact(t, a, keep_histories=False)),
+        ("oiv", lambda: sev.flail_space(t, a, keep_histories=False)),
+        ("olc", lambda: sev.occupant_load_criterion(t, a, keep_histories=False)),
+    ):
+        try:
+            out[key] = fn()
+        except CrashReconError as exc:
+            out[key] = None
+            missing.append(f"{key.upper()}: {exc}")
+    return PulseSeverity(**out, missing="\n".join(missing))
+
+
+def _compute_severity(x: CoreInputs) -> dict[str, PulseSeverity]:
+    """The severity indices of each pulse in the window (the record's: nothing drawn)."""
+    o = x.opts
+    out = {}
+    for key, _who, t, a in _records(x):
+        end = t[-1] if o.end_time is None else o.end_time
+        keep = (t >= o.start_time) & (t <= end)
+        out[key] = _severity_of(t[keep] - o.start_time, a[keep])
+    return out
+
+
+def _present_barrier(x: CoreInputs, res: CrashTestPulse, checks: list[Check]) -> AnalysisOutput:
+    test, label, who, opts = x.test, x.label, x.who, x.opts
+    p, diagram, barrier, law = res.pulse, res.spring_diagram, res.barrier, res.bilinear_spring
+    warnings = list(x.read_warnings)
+    if res.why_no_spring_diagram is not None:
+        warnings.append(f"no spring diagram: {res.why_no_spring_diagram}")
     if test.barrier is None and test.format != "csv":
         warnings.append(
             "no barrier record: the displacement is crush only against a rigid barrier"
@@ -463,21 +810,9 @@ def _single(test, label, number, numbers, column, impact_speed, mass, opts):
                 ("time of peak deceleration", v(p.time_of_peak_deceleration, "time")),
                 ("mean deceleration ΔV/duration", v(p.mean_deceleration, "acceleration")),
             ),
-            note=note,
+            note=x.note,
         )
     ]
-    checks: list[Check] = []
-    if info is not None and info.max_crush:
-        checks.append(
-            Check(
-                "maximum dynamic crush exceeds the measured static crush",
-                bool(np.all(p.max_crush > info.max_crush)),
-                v(p.max_crush, "crush"),
-                v(info.max_crush, "crush"),
-                "dynamic > static",
-                "the structure springs back after the impact",
-            )
-        )
     if diagram is not None:
         rows = [
             ("loading area ∫b ds (to maximum crush)", v(diagram.loading_area, "energy_per_mass")),
@@ -497,30 +832,14 @@ def _single(test, label, number, numbers, column, impact_speed, mass, opts):
             ("permanent set Δ", v(diagram.permanent_set, "crush")),
             ("restitution from the areas", v(diagram.restitution_from_areas)),
         ]
-        if m is not None:
-            try:
-                law = core.bilinear_equivalent(diagram, m)
-            except (InputError, NoSolutionError) as exc:
-                # e.g. a stated impact speed far from the record's: no consistent spring
-                law = None
-                warnings.append(f"no equivalent bilinear spring: {exc}")
-            if law is not None:
-                result["bilinear_spring"] = law
-                rows += [
-                    ("loading stiffness c", v(law.loading_stiffness, "stiffness")),
-                    ("unloading stiffness c′", v(law.unloading_stiffness, "stiffness")),
-                ]
+        if res.why_no_bilinear_spring is not None:
+            warnings.append(f"no equivalent bilinear spring: {res.why_no_bilinear_spring}")
+        if law is not None:
+            rows += [
+                ("loading stiffness c", v(law.loading_stiffness, "stiffness")),
+                ("unloading stiffness c′", v(law.unloading_stiffness, "stiffness")),
+            ]
         tables.append(Table("Spring diagram (§5)", ("quantity", "value"), tuple(rows)))
-        checks.append(
-            Check(
-                "area of the spring diagram equals v0²/2 · (1 − k²)",
-                bool(np.all(np.abs(diagram.energy_residual) < 1e-3)),
-                v(diagram.enclosed_area, "energy_per_mass"),
-                v(diagram.expected_enclosed_area, "energy_per_mass"),
-                "1e-3 relative",
-                "areas integrated over the crush against the energy from the velocity",
-            )
-        )
     if barrier is not None:
         tables.append(
             Table(
@@ -541,32 +860,6 @@ def _single(test, label, number, numbers, column, impact_speed, mass, opts):
                 ),
             )
         )
-        checks += [
-            Check(
-                "barrier impulse equals the vehicle's momentum change m·ΔV",
-                bool(np.all(np.abs(barrier.impulse_ratio - 1.0) <= 0.05)),
-                v(barrier.impulse, "impulse"),
-                v(barrier.momentum_change, "impulse"),
-                "5 %",
-                "independent sensors, both to the reading time; missing cells and tyre forces",
-            ),
-            Check(
-                "barrier impulse to maximum crush equals m·v0 (the file's speed)",
-                bool(np.all(np.abs(barrier.compression_impulse_ratio - 1.0) <= 0.05)),
-                v(barrier.compression_impulse, "impulse"),
-                v(barrier.impact_momentum, "impulse"),
-                "5 %",
-            ),
-            Check(
-                "barrier work ∫F ds against the energy lost",
-                None,
-                v(barrier.barrier_work, "energy"),
-                v(barrier.energy_loss, "energy"),
-                "",
-                "informative: the wall force acts on the front structure, not on the "
-                "instrumented point",
-            ),
-        ]
     g = opts.acceleration_unit
     figures = [
         FigureSpec(
@@ -596,11 +889,11 @@ def _single(test, label, number, numbers, column, impact_speed, mass, opts):
                 lambda units: _plots().force_deflection(barrier, units),
             )
         )
-    return records, AnalysisOutput(
+    return AnalysisOutput(
         name=f"pulse-{label}",
         type=TYPE,
         title=f"Crash pulse of test {label}, {who}: {test.info.title}".rstrip(": "),
-        result=result,
+        result=res,
         tables=tuple(tables),
         checks=tuple(checks),
         warnings=tuple(warnings),
@@ -611,9 +904,9 @@ def _single(test, label, number, numbers, column, impact_speed, mass, opts):
     )
 
 
-def _delta_v_only(test, label, who, t, a, window, note, opts) -> AnalysisOutput:
+def _present_delta_v(x: CoreInputs, res: CrashTestPulse) -> AnalysisOutput:
     """A pulse without an impact speed: ΔV, the integral of the acceleration, alone."""
-    dv = core.pulse_delta_v(t, a, **window)
+    dv, who = res.delta_v, x.who
     table = Table(
         f"Velocity change of {who}",
         ("quantity", "value"),
@@ -629,16 +922,17 @@ def _delta_v_only(test, label, who, t, a, window, note, opts) -> AnalysisOutput:
             ("time of peak deceleration", v(dv.time_of_peak_deceleration, "time")),
             ("mean deceleration ΔV/duration", v(dv.mean_deceleration, "acceleration")),
         ),
-        note=note,
+        note=x.note,
     )
-    g = opts.acceleration_unit
+    g = x.opts.acceleration_unit
     return AnalysisOutput(
-        name=f"pulse-{label}",
+        name=f"pulse-{x.label}",
         type=TYPE,
-        title=f"Crash pulse of {label}, {who}",
-        result={"delta_v": dv, "pulse": None, "spring_diagram": None, "barrier": None},
+        title=f"Crash pulse of {x.label}, {who}",
+        result=res,
         tables=(table,),
         warnings=(
+            *x.read_warnings,
             "no impact speed given: ΔV is the integral of the acceleration and needs none; the "
             "velocity, the crush, the restitution and the spring diagram do (give impact_speed, "
             "or --speed)",
@@ -656,57 +950,11 @@ def _delta_v_only(test, label, who, t, a, window, note, opts) -> AnalysisOutput:
     )
 
 
-def _pair(test, label, numbers, opts):
-    infos = (test.vehicle(1), test.vehicle(2))
-    if numbers:
-        picked = [test.channel(number=n) for n in numbers]
-        by_vehicle = {
-            1: [c for c in picked if c.vehicle == 1],
-            2: [c for c in picked if c.vehicle == 2],
-        }
-        for k, chans in by_vehicle.items():
-            if not chans:
-                raise InputError(
-                    "channel",
-                    ", ".join(map(str, numbers)),
-                    reason=f"names no channel of vehicle {k}; give one per vehicle",
-                )
-    else:
-        by_vehicle = {1: default_channels(test, 1), 2: default_channels(test, 2)}
-    t1, a1 = _condition(by_vehicle[1], opts.cfc, opts.offset)
-    t2, a2 = _condition(by_vehicle[2], opts.cfc, opts.offset)
-    if t1.shape != t2.shape or not np.allclose(t1, t2, rtol=0, atol=1e-9):
-        raise DataFileError(f"{test.source}: the two vehicles' channels have different time bases")
-    v1 = infos[0].impact_speed
-    v2 = infos[1].impact_speed or 0.0
-    if v1 is None:
-        raise InputError("impact_speed", None, reason="of vehicle 1 is not in the file")
-    # The partner's x axis points along or against vehicle 1's travel; the impulse on it
-    # is along vehicle 1's travel, which fixes the sign (a head-on partner is reversed).
-    i0 = np.searchsorted(t2, opts.start_time)
-    i1 = t2.size if opts.end_time is None else np.searchsorted(t2, opts.end_time, side="right")
-    own = float(np.trapezoid(a2[i0:i1], t2[i0:i1]))
-    sign = 1.0 if own >= 0 else -1.0
-    r = core.analyse_two_vehicle_pulses(
-        t1,
-        a1,
-        sign * a2,
-        v1,
-        v2,
-        infos[0].test_mass,
-        infos[1].test_mass,
-        start_time=opts.start_time,
-        end_time=opts.end_time,
-        at=opts.at,
-        contact_end_from=opts.contact_end_from,
-    )
-    names = tuple(_vehicle_label(i.number, i) for i in infos)
-    chan_text = "; ".join(
-        f"vehicle {k}: " + ", ".join(c.label for c in chans) for k, chans in by_vehicle.items()
-    )
+def _present_pair(x: CoreInputs, res: CrashTestPulse, check: Check) -> AnalysisOutput:
+    r, names, infos = res.pair, x.names, x.infos
     warnings = [
         "vehicle 2's x axis is taken "
-        + ("along" if sign > 0 else "against")
+        + ("along" if x.sign > 0 else "against")
         + " vehicle 1's travel, from the sign of its velocity change",
     ]
     crab = infos[1].crab_angle
@@ -726,8 +974,8 @@ def _pair(test, label, numbers, opts):
             "Vehicles (common axis: vehicle 1's direction of travel)",
             ("quantity", names[0], names[1]),
             (
-                ("mass", v(infos[0].test_mass, "mass"), v(infos[1].test_mass, "mass")),
-                ("velocity before", v(v1, "speed"), v(v2, "speed")),
+                ("mass", v(x.m1, "mass"), v(x.m2, "mass")),
+                ("velocity before", v(x.v1, "speed"), v(x.v2, "speed")),
                 ("ΔV at the reading time", v(r.delta_v1, "speed"), v(r.delta_v2, "speed")),
                 ("velocity after", v(r.v1_after, "speed"), v(r.v2_after, "speed")),
                 ("momentum change m·ΔV", v(r.momentum1, "impulse"), v(r.momentum2, "impulse")),
@@ -742,7 +990,7 @@ def _pair(test, label, numbers, opts):
                     v(r.time_of_max_delta_v2, "time"),
                 ),
             ),
-            note=f"{chan_text}; {opts.conditioning()}",
+            note=f"{x.channel_text}; {x.opts.conditioning()}",
         ),
         Table(
             "Impact",
@@ -768,8 +1016,7 @@ def _pair(test, label, numbers, opts):
             ),
         ),
     )
-    passed = bool(np.all(np.abs(r.momentum_residual) <= 0.10))
-    if not passed:
+    if not check.passed:
         warnings.append(
             "the two records disagree with the conservation of momentum at the one reading "
             f"time (residual {float(np.max(np.abs(r.momentum_residual))):.0%}); during the "
@@ -777,16 +1024,6 @@ def _pair(test, label, numbers, opts):
             f"{float(np.max(r.momentum_residual_max)):.0%}: sensors off the c.g., yaw, the "
             "angle between the vehicles or a sensor spike"
         )
-    checks = (
-        Check(
-            "momentum: m1·Δv1 = −m2·Δv2 at the one reading time",
-            passed,
-            v(r.momentum1, "impulse"),
-            v(-r.momentum2, "impulse"),
-            "10 %",
-            "c.g. sensors of a real test: yaw, offset angle, spikes",
-        ),
-    )
     figures = (
         FigureSpec(
             "velocities",
@@ -799,14 +1036,13 @@ def _pair(test, label, numbers, opts):
             lambda units: _plots().relative_displacement(r, units),
         ),
     )
-    records = [("vehicle_1", names[0], t1, a1), ("vehicle_2", names[1], t2, a2)]
-    return records, AnalysisOutput(
-        name=f"pulse-{label}",
+    return AnalysisOutput(
+        name=f"pulse-{x.label}",
         type=TYPE,
-        title=f"Crash pulses of test {label}: {test.info.title}".rstrip(": "),
-        result={"pair": r},
+        title=f"Crash pulses of test {x.label}: {x.test.info.title}".rstrip(": "),
+        result=res,
         tables=tables,
-        checks=checks,
+        checks=(check,),
         warnings=tuple(warnings),
         method=METHOD_PAIR,
         assumptions=ASSUMPTIONS_PAIR,
@@ -824,46 +1060,28 @@ SEVERITY_NOTE = (
 )
 
 
-def _severity_of(t: np.ndarray, a: np.ndarray) -> tuple[dict[str, Any], list[str]]:
-    """ASI, THIV/PHD, OIV/ORA and OLC of one x-acceleration record (vehicle frame)."""
-    out: dict[str, Any] = {}
-    missing: list[str] = []
-    for key, fn in (
-        ("asi", lambda: sev.acceleration_severity_index(t, a, keep_histories=False)),
-        ("thiv", lambda: sev.theoretical_head_impact(t, a, keep_histories=False)),
-        ("oiv", lambda: sev.flail_space(t, a, keep_histories=False)),
-        ("olc", lambda: sev.occupant_load_criterion(t, a, keep_histories=False)),
-    ):
-        try:
-            out[key] = fn()
-        except CrashReconError as exc:
-            out[key] = None
-            missing.append(f"{key.upper()}: {exc}")
-    return out, missing
-
-
-def _severity_rows(r: dict[str, Any]) -> list[tuple[Any, ...]]:
+def _severity_rows(r: PulseSeverity) -> list[tuple[Any, ...]]:
     def g(x: Any) -> Any:
         return v(np.asarray(x) / STANDARD_GRAVITY)
 
     rows: list[tuple[Any, ...]] = []
-    if r["asi"] is not None:
+    if r.asi is not None:
         rows += [
-            ("ASI (EN 1317-1, 50 ms; x only)", v(r["asi"].asi), None),
-            ("  start of its 50 ms window", v(r["asi"].time_of_asi, "time"), None),
+            ("ASI (EN 1317-1, 50 ms; x only)", v(r.asi.asi), None),
+            ("  start of its 50 ms window", v(r.asi.time_of_asi, "time"), None),
         ]
-    if r["thiv"] is not None:
+    if r.thiv is not None:
         rows += [
-            ("THIV (EN 1317-1)", v(r["thiv"].thiv, "speed"), None),
-            ("  time of head impact", v(r["thiv"].time_of_head_impact, "time"), None),
+            ("THIV (EN 1317-1)", v(r.thiv.thiv, "speed"), None),
+            ("  time of head impact", v(r.thiv.time_of_head_impact, "time"), None),
             (
                 "PHD (10 ms, after the head impact)",
-                v(r["thiv"].phd, "acceleration"),
-                g(r["thiv"].phd),
+                v(r.thiv.phd, "acceleration"),
+                g(r.thiv.phd),
             ),
         ]
-    if r["oiv"] is not None:
-        o = r["oiv"]
+    if r.oiv is not None:
+        o = r.oiv
         rows += [
             (
                 "OIV longitudinal (flail space)",
@@ -877,25 +1095,21 @@ def _severity_rows(r: dict[str, Any]) -> list[tuple[Any, ...]]:
                 g(o.ridedown_acceleration_x),
             ),
         ]
-    if r["olc"] is not None:
+    if r.olc is not None:
         rows += [
-            ("OLC (Kübler et al.)", v(r["olc"].olc, "acceleration"), g(r["olc"].olc)),
-            ("  end of free flight t1", v(r["olc"].free_flight_end_time, "time"), None),
-            ("  end of restraint t2", v(r["olc"].restraint_end_time, "time"), None),
+            ("OLC (Kübler et al.)", v(r.olc.olc, "acceleration"), g(r.olc.olc)),
+            ("  end of free flight t1", v(r.olc.free_flight_end_time, "time"), None),
+            ("  end of restraint t2", v(r.olc.restraint_end_time, "time"), None),
         ]
     return rows
 
 
-def _with_severity(out: AnalysisOutput, records, opts: _Options) -> AnalysisOutput:
-    """``out`` with the occupant severity indices of its pulse(s) added."""
-    result = dict(out.result)
+def _with_severity(out: AnalysisOutput, x: CoreInputs, res: CrashTestPulse) -> AnalysisOutput:
+    """``out`` with the tables and warnings of the occupant severity indices."""
     tables = list(out.tables)
     warnings = list(out.warnings)
-    for key, who, t, a in records:
-        end = t[-1] if opts.end_time is None else opts.end_time
-        keep = (t >= opts.start_time) & (t <= end)
-        r, missing = _severity_of(t[keep] - opts.start_time, a[keep])
-        result["severity" if key == "vehicle" else f"severity_{key}"] = r
+    for key, who, _t, _a in _records(x):
+        r = getattr(res, key)
         tables.append(
             Table(
                 f"Occupant severity of {who}",
@@ -904,10 +1118,9 @@ def _with_severity(out: AnalysisOutput, records, opts: _Options) -> AnalysisOutp
                 note=SEVERITY_NOTE,
             )
         )
-        warnings += [f"{who}: no {m}" for m in missing]
+        warnings += [f"{who}: no {m}" for m in r.missing.splitlines()]
     return dataclasses.replace(
         out,
-        result=result,
         tables=tuple(tables),
         warnings=tuple(warnings),
         references=(*out.references, *SEVERITY_REFERENCES),
@@ -1013,28 +1226,59 @@ class CrashTestPulseSpec(AnalysisSpec):
 @register_analysis(
     TYPE, CrashTestPulseSpec, "Measured crash pulse: ΔV, restitution, crush, spring diagram (§5)"
 )
-def run_crash_test_pulse(spec: CrashTestPulseSpec, case: Case) -> AnalysisOutput:
-    from crashrecon.case import resolve_data_path
+class CrashTestPulseAdapter(Adapter):
+    """The three steps of a measured crash test; :func:`analyse_test` (the
+    ``crashrecon pulse`` command) runs the same steps on a path and options."""
 
-    index = next(i for i, a in enumerate(case.analyses) if a.name == spec.name)
-    path = resolve_data_path(spec.data, case, f"analyses[{index}].data")
-    return analyse_test(
-        path,
-        vehicle=spec.vehicle,
-        channels=spec.channels,
-        column=spec.column,
-        cfc=None if spec.cfc is None else float(spec.cfc),
-        at=spec.at,
-        contact_end_from=spec.contact_end_from,
-        pre_trigger_offset=spec.pre_trigger_offset,
-        acceleration_unit=spec.acceleration_unit,
-        severity=spec.severity,
-        impact_speed=spec.impact_speed,
-        mass=spec.mass,
-        start_time=spec.start_time,
-        end_time=spec.end_time,
-        unit=spec.unit,
-        time_unit=spec.time_unit,
-        name=spec.name,
-        title=spec.title or None,
-    )
+    def inputs(self, spec: CrashTestPulseSpec, case: Case) -> CoreInputs:
+        from crashrecon.case import resolve_data_path
+
+        index = next(i for i, a in enumerate(case.analyses) if a.name == spec.name)
+        path = resolve_data_path(spec.data, case, f"analyses[{index}].data")
+        return read_test_inputs(
+            path,
+            vehicle=spec.vehicle,
+            channels=spec.channels,
+            column=spec.column,
+            cfc=None if spec.cfc is None else float(spec.cfc),
+            at=spec.at,
+            contact_end_from=spec.contact_end_from,
+            pre_trigger_offset=spec.pre_trigger_offset,
+            acceleration_unit=spec.acceleration_unit,
+            severity=spec.severity,
+            impact_speed=spec.impact_speed,
+            mass=spec.mass,
+            start_time=spec.start_time,
+            end_time=spec.end_time,
+            unit=spec.unit,
+            time_unit=spec.time_unit,
+            name=spec.name,
+            title=spec.title or None,
+            prefix=f"analyses.{spec.name}",
+        )
+
+    def compute(self, x: CoreInputs) -> CrashTestPulse:
+        found = _compute_pair(x) if x.layout == "pair" else _compute_single(x)
+        if x.severity:
+            found.update(_compute_severity(x))
+        return CrashTestPulse(**found)
+
+    def checks(
+        self, spec: Any, case: Any, x: CoreInputs, res: CrashTestPulse
+    ) -> tuple[Check, ...]:
+        if x.layout == "pair":
+            return (_check_pair(res.pair),)
+        return tuple(_checks_single(x, res))
+
+    def present(self, spec: Any, case: Any, x: CoreInputs, res: CrashTestPulse) -> AnalysisOutput:
+        """(c) of ``x`` alone: ``spec`` and ``case`` may be None (:func:`analyse_test`)."""
+        checks = self.checks(spec, case, x, res)
+        if x.layout == "pair":
+            out = _present_pair(x, res, checks[0])
+        elif x.layout == "delta_v":
+            out = _present_delta_v(x, res)
+        else:
+            out = _present_barrier(x, res, list(checks))
+        if x.severity:
+            out = _with_severity(out, x, res)
+        return dataclasses.replace(out, name=x.name or out.name, title=x.title or out.title)
