@@ -81,6 +81,7 @@ ch. 2–3 (pulse integration, dynamic crush, restitution from the rebound).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -166,6 +167,27 @@ class PulseDeltaV(Result):
     start_time
         Start of the window (contact), s.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
+    field_kinds = MappingProxyType(
+        {
+            "time": "time",
+            "acceleration": "acceleration",
+            "deceleration": "acceleration",
+            "accumulated_delta_v": "speed",
+            "delta_v": "speed",
+            "reading_time": "time",
+            "reading_instant": None,
+            "reading_method": None,
+            "max_delta_v": "speed",
+            "time_of_max_delta_v": "time",
+            "pulse_duration": "time",
+            "peak_deceleration": "acceleration",
+            "time_of_peak_deceleration": "time",
+            "mean_deceleration": "acceleration",
+            "start_time": "time",
+        }
+    )
 
     time: Array
     acceleration: Array
@@ -341,6 +363,34 @@ class PulseAnalysis(Result):
     start_time
         Start of the window (contact), s.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
+    field_kinds = MappingProxyType(
+        {
+            "time": "time",
+            "acceleration": "acceleration",
+            "deceleration": "acceleration",
+            "velocity": "speed",
+            "displacement": "crush",
+            "impact_speed": "speed",
+            "delta_v": "speed",
+            "rebound_speed": "speed",
+            "restitution": "dimensionless",
+            "time_of_max_crush": "time",
+            "max_crush": "crush",
+            "permanent_crush": "crush",
+            "reading_time": "time",
+            "reading_instant": None,
+            "reading_method": None,
+            "max_delta_v": "speed",
+            "time_of_max_delta_v": "time",
+            "pulse_duration": "time",
+            "peak_deceleration": "acceleration",
+            "time_of_peak_deceleration": "time",
+            "mean_deceleration": "acceleration",
+            "start_time": "time",
+        }
+    )
 
     time: Array
     acceleration: Array
@@ -541,6 +591,25 @@ class PulseSpringDiagram(Result):
         ``√(returned_area / loading_area)`` (dimensionless), to compare with
         the restitution from the velocity.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
+    field_kinds = MappingProxyType(
+        {
+            "loading_area": "energy_per_mass",
+            "returned_area": "energy_per_mass",
+            "enclosed_area": "energy_per_mass",
+            "expected_enclosed_area": "energy_per_mass",
+            "energy_residual": "dimensionless",
+            "loading_stiffness_per_mass": "frequency_squared",
+            "angular_frequency": "angular_frequency",
+            "compression_duration": "time",
+            "unloading_stiffness_per_mass": "frequency_squared",
+            "rebound": "crush",
+            "permanent_set": "crush",
+            "max_crush": "crush",
+            "restitution_from_areas": "dimensionless",
+        }
+    )
 
     loading_area: Array
     returned_area: Array
@@ -764,6 +833,37 @@ class TwoVehiclePulses(Result):
         records disagree with momentum during the contact, where the sum must
         stay zero at every instant; the scatter of the measurement.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
+    field_kinds = MappingProxyType(
+        {
+            "time": "time",
+            "velocity1": "speed",
+            "velocity2": "speed",
+            "relative_velocity": "speed",
+            "relative_displacement": "crush",
+            "closing_speed": "speed",
+            "delta_v1": "speed",
+            "delta_v2": "speed",
+            "reading_time": "time",
+            "reading_instant": None,
+            "reading_method": None,
+            "max_delta_v1": "speed",
+            "max_delta_v2": "speed",
+            "time_of_max_delta_v1": "time",
+            "time_of_max_delta_v2": "time",
+            "v1_after": "speed",
+            "v2_after": "speed",
+            "separation_speed": "speed",
+            "restitution": "dimensionless",
+            "time_of_max_crush": "time",
+            "max_crush": "crush",
+            "momentum1": "impulse",
+            "momentum2": "impulse",
+            "momentum_residual": "dimensionless",
+            "momentum_residual_max": "dimensionless",
+        }
+    )
 
     time: Array
     velocity1: Array
@@ -1006,6 +1106,28 @@ class BarrierTest(Result):
     mass
         Vehicle test mass, kg.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
+    field_kinds = MappingProxyType(
+        {
+            "force": "force",
+            "crush": "crush",
+            "peak_force": "force",
+            "time_of_peak_force": "time",
+            "contact_end_time": "time",
+            "crush_at_contact_end": "crush",
+            "impulse": "impulse",
+            "momentum_change": "impulse",
+            "impulse_ratio": "dimensionless",
+            "compression_impulse": "impulse",
+            "impact_momentum": "impulse",
+            "compression_impulse_ratio": "dimensionless",
+            "barrier_work": "energy",
+            "energy_loss": "energy",
+            "work_ratio": "dimensionless",
+            "mass": "mass",
+        }
+    )
 
     pulse: PulseAnalysis
     force: Array
