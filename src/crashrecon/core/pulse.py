@@ -122,6 +122,12 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
+def _kinds(*lines: str) -> MappingProxyType:
+    """``field_kinds`` from lines ``"kind: field field ..."``."""
+    pairs = (line.split(":") for line in lines)
+    return MappingProxyType({f: k for k, names in pairs for f in names.split()})
+
+
 # --------------------------------------------------------------------------- single pulse
 
 
@@ -168,25 +174,12 @@ class PulseDeltaV(Result):
         Start of the window (contact), s.
     """
 
-    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
-    field_kinds = MappingProxyType(
-        {
-            "time": "time",
-            "acceleration": "acceleration",
-            "deceleration": "acceleration",
-            "accumulated_delta_v": "speed",
-            "delta_v": "speed",
-            "reading_time": "time",
-            "reading_instant": None,
-            "reading_method": None,
-            "max_delta_v": "speed",
-            "time_of_max_delta_v": "time",
-            "pulse_duration": "time",
-            "peak_deceleration": "acceleration",
-            "time_of_peak_deceleration": "time",
-            "mean_deceleration": "acceleration",
-            "start_time": "time",
-        }
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "time: time reading_time time_of_max_delta_v pulse_duration time_of_peak_deceleration",
+        "time: start_time",
+        "acceleration: acceleration deceleration peak_deceleration mean_deceleration",
+        "speed: accumulated_delta_v delta_v max_delta_v",
     )
 
     time: Array
@@ -364,32 +357,14 @@ class PulseAnalysis(Result):
         Start of the window (contact), s.
     """
 
-    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
-    field_kinds = MappingProxyType(
-        {
-            "time": "time",
-            "acceleration": "acceleration",
-            "deceleration": "acceleration",
-            "velocity": "speed",
-            "displacement": "crush",
-            "impact_speed": "speed",
-            "delta_v": "speed",
-            "rebound_speed": "speed",
-            "restitution": "dimensionless",
-            "time_of_max_crush": "time",
-            "max_crush": "crush",
-            "permanent_crush": "crush",
-            "reading_time": "time",
-            "reading_instant": None,
-            "reading_method": None,
-            "max_delta_v": "speed",
-            "time_of_max_delta_v": "time",
-            "pulse_duration": "time",
-            "peak_deceleration": "acceleration",
-            "time_of_peak_deceleration": "time",
-            "mean_deceleration": "acceleration",
-            "start_time": "time",
-        }
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "time: time time_of_max_crush reading_time time_of_max_delta_v pulse_duration",
+        "time: time_of_peak_deceleration start_time",
+        "acceleration: acceleration deceleration peak_deceleration mean_deceleration",
+        "speed: velocity impact_speed delta_v rebound_speed max_delta_v",
+        "crush: displacement max_crush permanent_crush",
+        "dimensionless: restitution",
     )
 
     time: Array
@@ -592,23 +567,14 @@ class PulseSpringDiagram(Result):
         the restitution from the velocity.
     """
 
-    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
-    field_kinds = MappingProxyType(
-        {
-            "loading_area": "energy_per_mass",
-            "returned_area": "energy_per_mass",
-            "enclosed_area": "energy_per_mass",
-            "expected_enclosed_area": "energy_per_mass",
-            "energy_residual": "dimensionless",
-            "loading_stiffness_per_mass": "frequency_squared",
-            "angular_frequency": "angular_frequency",
-            "compression_duration": "time",
-            "unloading_stiffness_per_mass": "frequency_squared",
-            "rebound": "crush",
-            "permanent_set": "crush",
-            "max_crush": "crush",
-            "restitution_from_areas": "dimensionless",
-        }
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "energy_per_mass: loading_area returned_area enclosed_area expected_enclosed_area",
+        "dimensionless: energy_residual restitution_from_areas",
+        "frequency_squared: loading_stiffness_per_mass unloading_stiffness_per_mass",
+        "angular_frequency: angular_frequency",
+        "time: compression_duration",
+        "crush: rebound permanent_set max_crush",
     )
 
     loading_area: Array
@@ -834,35 +800,14 @@ class TwoVehiclePulses(Result):
         stay zero at every instant; the scatter of the measurement.
     """
 
-    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
-    field_kinds = MappingProxyType(
-        {
-            "time": "time",
-            "velocity1": "speed",
-            "velocity2": "speed",
-            "relative_velocity": "speed",
-            "relative_displacement": "crush",
-            "closing_speed": "speed",
-            "delta_v1": "speed",
-            "delta_v2": "speed",
-            "reading_time": "time",
-            "reading_instant": None,
-            "reading_method": None,
-            "max_delta_v1": "speed",
-            "max_delta_v2": "speed",
-            "time_of_max_delta_v1": "time",
-            "time_of_max_delta_v2": "time",
-            "v1_after": "speed",
-            "v2_after": "speed",
-            "separation_speed": "speed",
-            "restitution": "dimensionless",
-            "time_of_max_crush": "time",
-            "max_crush": "crush",
-            "momentum1": "impulse",
-            "momentum2": "impulse",
-            "momentum_residual": "dimensionless",
-            "momentum_residual_max": "dimensionless",
-        }
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "time: time reading_time time_of_max_delta_v1 time_of_max_delta_v2 time_of_max_crush",
+        "speed: velocity1 velocity2 relative_velocity closing_speed delta_v1 delta_v2",
+        "speed: max_delta_v1 max_delta_v2 v1_after v2_after separation_speed",
+        "crush: relative_displacement max_crush",
+        "dimensionless: restitution momentum_residual momentum_residual_max",
+        "impulse: momentum1 momentum2",
     )
 
     time: Array
@@ -1107,26 +1052,15 @@ class BarrierTest(Result):
         Vehicle test mass, kg.
     """
 
-    # kinds for the Monte-Carlo statistics and the outputs reference (strings: none)
-    field_kinds = MappingProxyType(
-        {
-            "force": "force",
-            "crush": "crush",
-            "peak_force": "force",
-            "time_of_peak_force": "time",
-            "contact_end_time": "time",
-            "crush_at_contact_end": "crush",
-            "impulse": "impulse",
-            "momentum_change": "impulse",
-            "impulse_ratio": "dimensionless",
-            "compression_impulse": "impulse",
-            "impact_momentum": "impulse",
-            "compression_impulse_ratio": "dimensionless",
-            "barrier_work": "energy",
-            "energy_loss": "energy",
-            "work_ratio": "dimensionless",
-            "mass": "mass",
-        }
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "force: force peak_force",
+        "crush: crush crush_at_contact_end",
+        "time: time_of_peak_force contact_end_time",
+        "impulse: impulse momentum_change compression_impulse impact_momentum",
+        "dimensionless: impulse_ratio compression_impulse_ratio work_ratio",
+        "energy: barrier_work energy_loss",
+        "mass: mass",
     )
 
     pulse: PulseAnalysis
