@@ -81,6 +81,7 @@ ch. 2–3 (pulse integration, dynamic crush, restitution from the rebound).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -119,6 +120,12 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+
+def _kinds(*lines: str) -> MappingProxyType:
+    """``field_kinds`` from lines ``"kind: field field ..."``."""
+    pairs = (line.split(":") for line in lines)
+    return MappingProxyType({f: k for k, names in pairs for f in names.split()})
 
 
 # --------------------------------------------------------------------------- single pulse
@@ -166,6 +173,14 @@ class PulseDeltaV(Result):
     start_time
         Start of the window (contact), s.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "time: time reading_time time_of_max_delta_v pulse_duration time_of_peak_deceleration",
+        "time: start_time",
+        "acceleration: acceleration deceleration peak_deceleration mean_deceleration",
+        "speed: accumulated_delta_v delta_v max_delta_v",
+    )
 
     time: Array
     acceleration: Array
@@ -341,6 +356,16 @@ class PulseAnalysis(Result):
     start_time
         Start of the window (contact), s.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "time: time time_of_max_crush reading_time time_of_max_delta_v pulse_duration",
+        "time: time_of_peak_deceleration start_time",
+        "acceleration: acceleration deceleration peak_deceleration mean_deceleration",
+        "speed: velocity impact_speed delta_v rebound_speed max_delta_v",
+        "crush: displacement max_crush permanent_crush",
+        "dimensionless: restitution",
+    )
 
     time: Array
     acceleration: Array
@@ -541,6 +566,16 @@ class PulseSpringDiagram(Result):
         ``√(returned_area / loading_area)`` (dimensionless), to compare with
         the restitution from the velocity.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "energy_per_mass: loading_area returned_area enclosed_area expected_enclosed_area",
+        "dimensionless: energy_residual restitution_from_areas",
+        "frequency_squared: loading_stiffness_per_mass unloading_stiffness_per_mass",
+        "angular_frequency: angular_frequency",
+        "time: compression_duration",
+        "crush: rebound permanent_set max_crush",
+    )
 
     loading_area: Array
     returned_area: Array
@@ -764,6 +799,16 @@ class TwoVehiclePulses(Result):
         records disagree with momentum during the contact, where the sum must
         stay zero at every instant; the scatter of the measurement.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "time: time reading_time time_of_max_delta_v1 time_of_max_delta_v2 time_of_max_crush",
+        "speed: velocity1 velocity2 relative_velocity closing_speed delta_v1 delta_v2",
+        "speed: max_delta_v1 max_delta_v2 v1_after v2_after separation_speed",
+        "crush: relative_displacement max_crush",
+        "dimensionless: restitution momentum_residual momentum_residual_max",
+        "impulse: momentum1 momentum2",
+    )
 
     time: Array
     velocity1: Array
@@ -1006,6 +1051,17 @@ class BarrierTest(Result):
     mass
         Vehicle test mass, kg.
     """
+
+    # kinds for the Monte-Carlo statistics and the outputs reference
+    field_kinds = _kinds(
+        "force: force peak_force",
+        "crush: crush crush_at_contact_end",
+        "time: time_of_peak_force contact_end_time",
+        "impulse: impulse momentum_change compression_impulse impact_momentum",
+        "dimensionless: impulse_ratio compression_impulse_ratio work_ratio",
+        "energy: barrier_work energy_loss",
+        "mass: mass",
+    )
 
     pulse: PulseAnalysis
     force: Array
