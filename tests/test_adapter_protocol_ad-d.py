@@ -184,3 +184,25 @@ def test_a_drawn_input_the_analysis_does_not_use_is_refused(tmp_path, data, extr
     )
     with pytest.raises(CaseFileError, match=f"{key}.* of crash_test_pulse cannot be uncertain"):
         unc.run_monte_carlo(case, 8, seed=1, sensitivity=None)
+
+
+def test_monte_carlo_without_every_sample_kept_rebuilds_the_result():
+    # "listed" keeps no output's samples here: the result is rebuilt around statistics,
+    # which the spring diagram's law would refuse in its own validation (found at 2000
+    # draws, past the keep budget)
+    mc = unc.run_monte_carlo(
+        load_case_text(CAMRY),
+        400,
+        seed=1,
+        chunk_size=200,
+        sensitivity=None,
+        keep_samples="listed",
+    )
+    (out,) = mc.outputs
+    stiffness = out.result.bilinear_spring.loading_stiffness
+    assert isinstance(stiffness, unc.OutputStats)
+    kept = unc.run_monte_carlo(
+        load_case_text(CAMRY), 400, seed=1, chunk_size=200, sensitivity=None, keep_samples="all"
+    )
+    samples = kept.samples_of("camry.bilinear_spring.loading_stiffness")
+    assert stiffness.mean == pytest.approx(np.mean(samples), rel=1e-12)

@@ -129,23 +129,28 @@ def test_sobol_indices_of_a_linear_model():
 
 
 def test_one_vectorised_call_per_chunk(monkeypatch):
-    types = case_module.analysis_types()
-    original = types["collinear_impact"].run
+    from crashrecon.analyses.collinear import CollinearImpactAdapter
+
+    original = CollinearImpactAdapter.compute
     calls = []
 
-    def counting(spec, case):
-        calls.append(np.size(spec.v1))
-        return original(spec, case)
+    def counting(self, x):
+        calls.append(np.size(x.v1))
+        return original(self, x)
 
-    monkeypatch.setitem(
-        case_module._REGISTRY,
-        "collinear_impact",
-        types["collinear_impact"].__class__(
-            "collinear_impact", types["collinear_impact"].spec, counting, ""
-        ),
-    )
+    monkeypatch.setattr(CollinearImpactAdapter, "compute", counting)
     run_monte_carlo(_case(), 100_000, seed=1, chunk_size=25_000, sensitivity=None)
-    assert calls == [25_000] * 4  # no loop over samples
+    # one call per chunk (no loop over samples), and the nominal solve presented
+    assert sorted(calls) == [1] + [25_000] * 4
+
+
+def test_a_plain_function_plug_in_is_refused_in_monte_carlo(monkeypatch):
+    types = case_module.analysis_types()
+    kind = types["collinear_impact"]
+    plain = kind.__class__("collinear_impact", kind.spec, kind.run, "")  # no adapter
+    monkeypatch.setitem(case_module._REGISTRY, "collinear_impact", plain)
+    with pytest.raises(CaseFileError, match="three-step crashrecon.adapter.Adapter"):
+        run_monte_carlo(_case(), 1_000, seed=1, sensitivity=None)
 
 
 def test_reproducible_and_independent_of_workers():

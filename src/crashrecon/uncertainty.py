@@ -34,6 +34,7 @@ Brach, Brach & Mason, *Vehicle Accident Analysis and Reconstruction Methods*,
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import re
@@ -251,11 +252,13 @@ def _run_vectorised(
                 name=name, type=spec.type, title=spec.title, result=result, checks=checks
             )
     else:
-        # not yet in three steps: the whole runner on a case holding the arrays
-        def solve(samples: dict[str, np.ndarray]) -> AnalysisOutput:
-            sub = substitute(case, samples)
-            sub_spec = next(a for a in sub.analyses if a.name == name)
-            return _strip_figures(kind.run(sub_spec, sub))
+        # a plug-in registered as a plain run(spec, case): nothing to run on arrays
+        raise CaseFileError(
+            f"analysis type {spec.type!r} cannot run in Monte Carlo: it is registered as a "
+            "plain function, not as a three-step crashrecon.adapter.Adapter "
+            "(docs/dev/analysis-plugins.md)",
+            location=f"analyses.{name}",
+        )
 
     while idx.size:
         try:
@@ -368,8 +371,7 @@ def _all_passed(flags: Iterable[bool | None]) -> bool | None:
 class _Entry:
     """One per-sample array of an analysis's output: where it is and how it is reduced."""
 
-    key: str  # its first path; "<name>:tables…" for table and check cells
-    in_result: bool
+    key: str  # its first path in the result
     access: tuple
     trailing: tuple[int, ...]  # shape of one sample's value
     summarise: bool  # a 1-D numeric array: statistics
@@ -387,10 +389,9 @@ class _AnalysisPlan:
 
 def _arrays_of(plan: _AnalysisPlan, out: AnalysisOutput, n: int):
     """``(entry, array)`` of every per-sample array of ``out`` (constants broadcast)."""
-    roots = (out.result, (out.tables, out.checks))
     for e in plan.entries:
         try:
-            v = _reach(roots[0] if e.in_result else roots[1], e.access)
+            v = _reach(out.result, e.access)
         except (AttributeError, KeyError, IndexError, TypeError):
             raise CrashReconError(f"{plan.name}: changes shape between chunks") from None
         if not _is_per_sample(v, n):
@@ -457,16 +458,17 @@ def _reduce_pieces(
     return _Reduced(count, merged, kept_arrays, passed, warnings)
 
 
-def _stat_kind(arr: np.ndarray, path: str, field_kinds, declared, cell_kind) -> str:
+def _stat_kind(arr: np.ndarray, path: str, declared) -> str:
     """The kind an output's statistics are shown in: a yes/no array is a ``flag``
-    (a share of the draws, never mean ± sd); else the declared kind, the kind of
-    the cell showing it, or the one its name implies; ``"si"`` only if none says."""
+    (a share of the draws, never mean ± sd); else the kind its result class declares
+    (``field_kinds``, a ``ResultMap``'s ``value_kind``) or the one its name implies;
+    ``"si"`` only if neither says (the presentation is never consulted)."""
     from crashrecon.units import kind_from_name
 
     if arr.dtype == bool:
         return "flag"
     leaf = path.rpartition(".")[2]
-    return field_kinds.get(path) or declared.get(path) or cell_kind or kind_from_name(leaf) or "si"
+    return declared.get(path) or kind_from_name(leaf) or "si"
 
 
 class _DrawCount:
@@ -551,10 +553,6 @@ class _Tracker:
         self.template, self.n_template = out, n
         found: dict[int, tuple[np.ndarray, str, tuple]] = {}
         _walk_arrays(out.result, self.name, found, n)
-        in_result = set(found)
-        _walk_arrays((out.tables, out.checks), f"{self.name}:tables", found, n)
-        field_kinds = _field_kinds(out, self.name)
-        cell_kinds = _cell_kinds(out)
         declared = _declared_kinds(out.result, self.name)
         per_sample_bytes = sum(a[0].nbytes // max(n, 1) for a in found.values())
         keep_all = self.keep_mode == "all" or (
@@ -566,15 +564,15 @@ class _Tracker:
             self.paths[path] = path
             summarise = False
             if not (path in declared and declared[path] is None):  # else not a quantity
-                kind = _stat_kind(arr, path, field_kinds, declared, cell_kinds.get(k))
+                kind = _stat_kind(arr, path, declared)
                 self.kinds[path] = kind
                 if arr.ndim == 1 and arr.dtype.kind in "fiub":
                     self.streams[path] = _Stream(kind)
                     summarise = True
-            keep = keep_all or (k in in_result and path in self.wanted)
+            keep = keep_all or path in self.wanted
             if keep:
                 self.slots[path] = np.empty((self.capacity, *arr.shape[1:]), dtype=arr.dtype)
-            entries.append(_Entry(path, k in in_result, access, arr.shape[1:], summarise, keep))
+            entries.append(_Entry(path, access, arr.shape[1:], summarise, keep))
         self.entries = tuple(entries)
 
     def plan(self) -> _AnalysisPlan | None:
@@ -650,7 +648,6 @@ class _Tracker:
         summaries: dict[str, OutputStats] = {}
         for k, stream in self.streams.items():
             summaries[k] = stream.stats(k, kept.get(k))
-        kept = {k: v for k, v in kept.items() if ":tables" not in k}
 
         def rebuild(obj: Any, arrays: dict[str, Any], memo: dict[int, Any]) -> Any:
             if isinstance(obj, np.ndarray):
@@ -665,17 +662,16 @@ class _Tracker:
             if isinstance(obj, Value):
                 new: Any = Value(rebuild(obj.si, arrays, memo), obj.kind)
             elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-                fields = dataclasses.fields(obj)
-                new = dataclasses.replace(
-                    obj,
-                    **{
-                        f.name: rebuild(getattr(obj, f.name), arrays, memo)
-                        for f in fields
-                        if f.init
-                    },
-                )
+                # a copy, not a new instance: its validation (__post_init__) would refuse
+                # the statistics that now stand where the samples were
+                new = copy.copy(obj)
+                for f in dataclasses.fields(obj):
+                    object.__setattr__(new, f.name, rebuild(getattr(obj, f.name), arrays, memo))
             elif isinstance(obj, dict):
-                new = {k: rebuild(v, arrays, memo) for k, v in obj.items()}
+                # a dict subclass (ResultMap, a read-only map) keeps its class and kind
+                new = copy.copy(obj)
+                dict.clear(new)
+                dict.update(new, {k: rebuild(v, arrays, memo) for k, v in obj.items()})
             elif isinstance(obj, tuple):
                 new = tuple(rebuild(v, arrays, memo) for v in obj)
             elif isinstance(obj, list):
@@ -984,47 +980,6 @@ def _run_chain(case: Case, names: Iterable[str], values: dict[str, np.ndarray], 
     return results
 
 
-def _cell_kinds(out: AnalysisOutput) -> dict[int, str]:
-    """The kind of every array a table cell or a check shows, by the array's identity."""
-    by_id: dict[int, str] = {}
-    for table in out.tables:
-        for row in table.rows:
-            for cell in row:
-                if isinstance(cell, Value) and isinstance(cell.si, np.ndarray):
-                    by_id.setdefault(id(cell.si), cell.kind)
-    for check in out.checks:
-        for val in (check.measured, check.expected):
-            if val is not None and isinstance(val.si, np.ndarray):
-                by_id.setdefault(id(val.si), val.kind)
-    return by_id
-
-
-def _field_kinds(out: AnalysisOutput, name: str) -> dict[str, str]:
-    """Kinds of result fields, from the table cells that show the same arrays.
-
-    A result field gets the kind its analysis declared when it put that very
-    array in a table or check; fields shown nowhere are reported in SI ("si").
-    """
-    by_id = _cell_kinds(out)
-    kinds: dict[str, str] = {}
-
-    def walk(obj: Any, prefix: str) -> None:
-        if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-            for f in dataclasses.fields(obj):
-                walk(getattr(obj, f.name), f"{prefix}.{f.name}")
-        elif isinstance(obj, dict):
-            for k, v in obj.items():
-                walk(v, f"{prefix}.{k}")
-        elif isinstance(obj, (tuple, list)):
-            for i, v in enumerate(obj):
-                walk(v, f"{prefix}.{i}")
-        elif isinstance(obj, np.ndarray) and id(obj) in by_id:
-            kinds[prefix] = by_id[id(obj)]
-
-    walk(out.result, name)
-    return kinds
-
-
 def run_monte_carlo(
     case: Case,
     samples: int | None = None,
@@ -1254,7 +1209,7 @@ def run_monte_carlo(
         nonfinite: Counter = Counter()
         for key, path in tracker.paths.items():
             stream = tracker.streams.get(key)
-            if stream is None or ":tables" in path:
+            if stream is None:
                 continue
             field_kinds[path] = tracker.kinds[key]
             part = getattr(stream, "part", None)
