@@ -149,7 +149,7 @@ def test_a_plain_function_plug_in_is_refused_in_monte_carlo(monkeypatch):
     kind = types["collinear_impact"]
     plain = kind.__class__("collinear_impact", kind.spec, kind.run, "")  # no adapter
     monkeypatch.setitem(case_module._REGISTRY, "collinear_impact", plain)
-    with pytest.raises(CaseFileError, match="three-step crashrecon.adapter.Adapter"):
+    with pytest.raises(CaseFileError, match=r"three-step crashrecon\.adapter\.Adapter"):
         run_monte_carlo(_case(), 1_000, seed=1, sensitivity=None)
 
 
@@ -496,3 +496,34 @@ analyses:
     assert mass1.kind == "mass" and mass1.n_valid == 500
     # the reduced mass against a wall is the car's mass, draw by draw
     assert stats_by_path["barrier.reduced_mass"].mean == pytest.approx(mass1.mean, rel=1e-12)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.floats(-1e6, 1e6),
+    st.floats(1e-9, 1e6),
+    st.sampled_from(["normal", "uniform", "triangular", "lognormal", "truncated_normal"]),
+)
+def test_nominal_values_are_the_distributions_own(centre, width, family):
+    from crashrecon.distributions import Distribution
+
+    params = {
+        "normal": {"mean": centre, "sd": width},
+        "uniform": {"low": centre, "high": centre + width},
+        "triangular": {"low": centre, "mode": centre + width / 3, "high": centre + width},
+        "lognormal": {"median": abs(centre) + 1.0, "sd_log": min(width, 3.0)},
+        "truncated_normal": {
+            "mean": centre,
+            "sd": width,
+            "low": centre - width,
+            "high": centre + 2 * width,
+        },
+    }[family]
+    d = Distribution(family, tuple(params.items()), "speed")
+    # mean (normal, uniform, truncated normal), mode (triangular), median (lognormal):
+    # scipy's frozen distribution is the independent value
+    f = d.frozen()
+    expected = {"triangular": params.get("mode"), "lognormal": float(f.median())}.get(
+        family, float(f.mean())
+    )
+    assert d.nominal == pytest.approx(expected, rel=1e-12, abs=1e-9 * width)

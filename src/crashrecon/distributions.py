@@ -79,6 +79,12 @@ class Distribution:
             return p["mode"]
         if self.family == "lognormal":
             return p["median"]
+        # closed forms, as scipy computes them (loc + scale·mean of the standard one):
+        # freezing a scipy distribution costs ~1.5 ms, and Monte Carlo asks once a chunk
+        if self.family == "normal":
+            return float(p["mean"])
+        if self.family == "uniform":
+            return float(p["low"] + (p["high"] - p["low"]) * 0.5)
         return float(self.frozen().mean())
 
     def ppf(self, q: np.ndarray) -> np.ndarray:
