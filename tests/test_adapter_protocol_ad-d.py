@@ -14,7 +14,8 @@ from crashrecon.adapter import Adapter
 from crashrecon.analyses.crash_pulse import CrashTestPulseAdapter, analyse_test
 from crashrecon.case import analysis_type, load_case_text
 from crashrecon.core import pulse, signals
-from crashrecon.errors import CaseFileError
+from crashrecon.errors import CaseFileError, CrashReconError
+from crashrecon.solve import run_case
 
 CAMRY = """
 title: NHTSA 10146 with a drawn impact speed and test mass
@@ -163,8 +164,6 @@ def test_case_file_and_cli_run_the_same_steps(shipped_data):
 @pytest.mark.parametrize(
     ("data", "extra", "key"),
     [
-        # two vehicles: the speeds and masses are the file's, the case's are not used
-        ("nhtsa/v07292", "impact_speed: {uniform: {low: '50 km/h', high: '60 km/h'}}", "impact"),
         # no impact speed: ΔV alone, which needs no mass
         ("CSV", "mass: {uniform: {low: '1200 kg', high: '1400 kg'}}", "mass"),
     ],
@@ -184,6 +183,26 @@ def test_a_drawn_input_the_analysis_does_not_use_is_refused(tmp_path, data, extr
     )
     with pytest.raises(CaseFileError, match=f"{key}.* of crash_test_pulse cannot be uncertain"):
         unc.run_monte_carlo(case, 8, seed=1, sensitivity=None)
+
+
+@pytest.mark.parametrize(
+    "extra", ["impact_speed: {uniform: {low: 50 km/h, high: 60 km/h}}", "mass: 1500 kg"]
+)
+def test_a_speed_or_mass_given_for_a_vehicle_to_vehicle_test_is_refused(extra):
+    # the file's speeds and masses are both vehicles'; the case's value would be ignored
+    case = load_case_text(
+        "title: t\nvehicles: {}\nanalyses:\n"
+        f"  - {{type: crash_test_pulse, name: p, data: nhtsa/v07292, {extra}}}\n",
+        "yaml",
+    )
+    field = extra.partition(":")[0]
+    with pytest.raises(
+        CrashReconError, match=f"{field}.*applies to one vehicle against a barrier"
+    ):
+        run_case(unc.nominal_case(case))
+    if "uniform" in extra:
+        with pytest.raises(CrashReconError, match="applies to one vehicle against a barrier"):
+            unc.run_monte_carlo(case, 8, seed=1, sensitivity=None)
 
 
 def test_monte_carlo_without_every_sample_kept_rebuilds_the_result():

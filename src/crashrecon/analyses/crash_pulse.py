@@ -373,6 +373,15 @@ def read_test_inputs(
     x.read("title", title)
     pair = vehicle is None and len(test.vehicles) >= 2 and test.barrier is None
     if pair:
+        for field, given in (("impact_speed", impact_speed), ("mass", mass)):
+            if given is not None:  # never silently replaced by the file's values
+                raise InputError(
+                    field,
+                    None,
+                    reason="applies to one vehicle against a barrier; a vehicle-to-vehicle "
+                    "test takes both vehicles' speeds and masses from the file (leave it "
+                    "out, or give vehicle: 1 or 2 for one vehicle's pulse)",
+                )
         _read_pair(x, test, channels, opts)
     else:
         if vehicle is not None and len(test.vehicles) >= 2 and test.barrier is None:
