@@ -1,4 +1,4 @@
-"""planar_impact (and the other types of this worktree) in three steps: each is an
+"""planar_impact, occupant_severity and trajectory in three steps: each is an
 Adapter, Monte Carlo runs only its inputs and compute on the drawn arrays, and the
 samples equal the core called directly on the drawn inputs (the bodies, the inertia
 m k² and the body-frame impact point rebuilt here, independently of the adapter)."""

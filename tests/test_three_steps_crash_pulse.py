@@ -1,4 +1,4 @@
-"""crash_test_pulse in three steps: it is an Adapter, Monte Carlo reads the record once
+"""crash_test_pulse in three steps: it is an Adapter, Monte Carlo reads the record in step (a)
 and runs only inputs and compute on the drawn impact speed and mass, and the samples
 equal the core called directly, draw by draw, on a record conditioned here apart from
 the adapter (channels averaged, pre-trigger offset removed, CFC 60)."""
