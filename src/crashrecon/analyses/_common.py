@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -9,7 +10,16 @@ import numpy as np
 from crashrecon.case import yaw_inertia_of
 from crashrecon.output import Value
 
-__all__ = ["flag_cell", "no_impact_warnings", "read_yaw_inertia", "rows", "v", "yaw_inertia"]
+__all__ = [
+    "ByName",
+    "flag_cell",
+    "no_impact_warnings",
+    "pair_vector",
+    "read_yaw_inertia",
+    "rows",
+    "v",
+    "yaw_inertia",
+]
 
 
 def v(si: Any, kind: str = "dimensionless") -> Value:
@@ -96,3 +106,18 @@ def parsed_already(value: Any) -> bool:
     from crashrecon.links import Link
 
     return isinstance(value, (Distribution, Link, float, tuple)) or hasattr(value, "shape")
+
+
+class ByName:
+    """``result["field"]``: a result's fields read by name as well (as the dicts they
+    replace were read)."""
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in {f.name for f in dataclasses.fields(self)}:
+            raise KeyError(name)
+        return getattr(self, name)
+
+
+def pair_vector(xy: Any) -> np.ndarray:
+    """A pair of SI values (floats or Monte-Carlo arrays) as an (..., 2) array."""
+    return np.stack(np.broadcast_arrays(np.asarray(xy[0], float), np.asarray(xy[1], float)), -1)

@@ -21,7 +21,7 @@ import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
 from crashrecon.adapter import Adapter, CoreInputs
-from crashrecon.analyses._common import read_yaw_inertia, v, yaw_inertia
+from crashrecon.analyses._common import ByName, read_yaw_inertia, v, yaw_inertia
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import crush
 from crashrecon.core._result import Result
@@ -271,16 +271,6 @@ def _energy(d: dict[str, Any]) -> crush.CrushEnergy:
     )
 
 
-class _ByName:
-    """``result["field"]``: a result's fields read by name as well (as the dicts they
-    replace were read)."""
-
-    def __getitem__(self, name: str) -> Any:
-        if name not in {f.name for f in dataclasses.fields(self)}:
-            raise KeyError(name)
-        return getattr(self, name)
-
-
 def _implied(damage: CrushDamage | None, prefix: str) -> tuple[tuple[str, str, float], ...]:
     """A fitted series' A–B correlation, as a correlation of the two inputs."""
     rho = None if damage is None else damage.stiffness_correlation()
@@ -389,7 +379,7 @@ class CrushEnergySpec(CrushDamage, AnalysisSpec):
 
 
 @dataclasses.dataclass(frozen=True)
-class CrushEnergyResult(_ByName, Result):
+class CrushEnergyResult(ByName, Result):
     """Crush energy of one damage profile and its energy-equivalent speed (m/s)."""
 
     field_kinds = MappingProxyType({"energy_equivalent_speed": "speed"})
@@ -590,7 +580,7 @@ def _effective_rows(
 
 
 @dataclasses.dataclass(frozen=True)
-class CrushDeltaVResult(_ByName, Result):
+class CrushDeltaVResult(ByName, Result):
     """Closing speed and ΔV from the crush energies, with each damage's crush energy
     (``crush_energy_2`` None against a wall)."""
 

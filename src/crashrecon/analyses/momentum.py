@@ -9,7 +9,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from crashrecon.adapter import Adapter, CoreInputs
-from crashrecon.analyses._common import flag_cell, read_yaw_inertia, v, yaw_inertia
+from crashrecon.analyses._common import flag_cell, pair_vector, read_yaw_inertia, v, yaw_inertia
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import momentum
 from crashrecon.core._result import Result
@@ -347,11 +347,11 @@ class PlanarMomentumAdapter(Adapter):
             return PlanarMomentum(r, None)
         line = momentum.impulse_line(
             r.impulse,
-            _vec((x.x1, x.y1)),
+            pair_vector((x.x1, x.y1)),
             yaw_inertia(x, 1),
             x.yaw_rate1 - x.yaw_rate_before1,
             x.get("heading1", x.approach_angle1),
-            _vec((x.x2, x.y2)),
+            pair_vector((x.x2, x.y2)),
             yaw_inertia(x, 2),
             x.yaw_rate2 - x.yaw_rate_before2,
             x.get("heading2", x.approach_angle2),
@@ -611,10 +611,6 @@ def _axis_note(offset1: Any, offset2: Any, names: tuple[str, str]) -> str:
                 f"{finite.size} draws (no crossing; left out)"
             )
     return "; ".join(parts)
-
-
-def _vec(xy: Any) -> np.ndarray:
-    return np.stack(np.broadcast_arrays(np.asarray(xy[0], float), np.asarray(xy[1], float)), -1)
 
 
 def _plot(names, m1, m2, spec, r, units):

@@ -8,14 +8,13 @@ result."""
 from __future__ import annotations
 
 import dataclasses
-from types import MappingProxyType
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Discriminator, Field, Tag, model_validator
 
 from crashrecon.adapter import Adapter, CoreInputs
-from crashrecon.analyses._common import flag_cell, read_yaw_inertia, v, yaw_inertia
+from crashrecon.analyses._common import flag_cell, pair_vector, read_yaw_inertia, v, yaw_inertia
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import _threads, planar, planar_paper
 from crashrecon.core._result import Result
@@ -273,11 +272,6 @@ class PlanarImpactSpec(AnalysisSpec):
         return "wall" if self.wall else str(self.vehicle_2)
 
 
-def _vec(xy: Any) -> np.ndarray:
-    """A pair of SI values (floats or Monte-Carlo arrays) as an (..., 2) array."""
-    return np.stack(np.broadcast_arrays(np.asarray(xy[0], float), np.asarray(xy[1], float)), -1)
-
-
 def _read_vehicle(x: CoreInputs, i: int, spec: PlanarImpactSpec, case: Case) -> None:
     """Step (a) for vehicle ``i``: its mass, yaw inertia (or radius of gyration) and
     its ``state_i`` at first contact, each with its case-file path."""
@@ -315,7 +309,7 @@ def _body(x: CoreInputs, i: int) -> planar.PlanarBody:
     return planar.PlanarBody.from_speed(
         m,
         yaw_inertia(x, i),
-        _vec((x[f"x{i}"], x[f"y{i}"])),
+        pair_vector((x[f"x{i}"], x[f"y{i}"])),
         x[f"heading{i}"],
         speed,
         x.get(f"course{i}"),
@@ -339,7 +333,7 @@ def frame_of(x: CoreInputs) -> tuple[Any, Any] | None:
     if x.frame == "global":
         return None
     i = 1 if x.frame == "vehicle_1" else 2
-    return _vec((x[f"x{i}"], x[f"y{i}"])), x[f"heading{i}"]
+    return pair_vector((x[f"x{i}"], x[f"y{i}"])), x[f"heading{i}"]
 
 
 def _read_geometry(x: CoreInputs, spec: PlanarImpactSpec) -> None:
@@ -370,9 +364,9 @@ def impact_geometry(x: CoreInputs) -> tuple[np.ndarray, Any]:
     """
     if "point_d" in x:
         d, phi = x.point_d, x.point_phi
-        local = _vec((d * np.cos(phi), d * np.sin(phi)))
+        local = pair_vector((d * np.cos(phi), d * np.sin(phi)))
     else:
-        local = _vec((x.point_x, x.point_y))
+        local = pair_vector((x.point_x, x.point_y))
     angle = x.contact_plane if "contact_plane" in x else x.contact_normal - np.pi / 2
     frame = frame_of(x)
     if frame is None:
@@ -380,7 +374,7 @@ def impact_geometry(x: CoreInputs) -> tuple[np.ndarray, Any]:
     origin, heading = frame
     ch, sh = np.cos(heading), np.sin(heading)
     lx, ly = local[..., 0], local[..., 1]
-    c = origin + _vec((ch * lx - sh * ly, sh * lx + ch * ly))
+    c = origin + pair_vector((ch * lx - sh * ly, sh * lx + ch * ly))
     return c, angle + heading
 
 
@@ -665,28 +659,6 @@ def _paper_table(res: planar_paper.PaperImpact) -> Table:
 
 
 @dataclasses.dataclass(frozen=True)
-class PaperProcedure(planar_paper.PaperImpact):
-    """:class:`~crashrecon.core.planar_paper.PaperImpact` with the kinds of its
-    fields declared, so that Monte Carlo shows their statistics in degrees and
-    metres (the core class does not declare them; a table used to show them)."""
-
-    field_kinds = MappingProxyType(
-        {
-            "assumed_direction": "angle",
-            "impulse_direction": "angle",
-            "direction_error": "angle",
-            "lever_arm1": "length",
-            "lever_arm2": "length",
-        }
-    )
-
-    @classmethod
-    def of(cls, paper: planar_paper.PaperImpact) -> PaperProcedure:
-        fields = dataclasses.fields(paper)
-        return cls(**{f.name: getattr(paper, f.name) for f in fields if f.init})
-
-
-@dataclasses.dataclass(frozen=True)
 class PlanarImpactResult(Result):
     """A planar impact (SI): ``impact`` the
     :class:`~crashrecon.core.planar.PlanarImpact`, ``paper`` the
@@ -764,7 +736,7 @@ class PlanarImpactAdapter(Adapter):
                 iterate=x.iterate,
                 contact_plane_angle=contact_plane,
             )
-            return PlanarImpactResult(paper.impact, PaperProcedure.of(paper))
+            return PlanarImpactResult(paper.impact, paper)
         r = planar.impact(
             b1,
             b2,

@@ -19,7 +19,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from crashrecon.adapter import Adapter, CoreInputs
-from crashrecon.analyses._common import v
+from crashrecon.analyses._common import ByName, v
 from crashrecon.case import AnalysisSpec, Case, Quantity, StrictModel, register_analysis
 from crashrecon.core import coupled_friction, runout
 from crashrecon.core._result import Result
@@ -342,18 +342,8 @@ class RunoutEnergyBalanceSpec(AnalysisSpec):
 
 
 # --------------------------------------------------------------------------- results
-class _ByName:
-    """``result["field"]``: a result's fields read by name as well (as the dicts they
-    replace were read)."""
-
-    def __getitem__(self, name: str) -> Any:
-        if name not in {f.name for f in dataclasses.fields(self)}:
-            raise KeyError(name)
-        return getattr(self, name)
-
-
 @dataclasses.dataclass(frozen=True)
-class ModelRunout(_ByName, Result):
+class ModelRunout(ByName, Result):
     """The run-out under the rotation work model not chosen (the report shows both):
     its itemised work (J) and the speed just after the impact it gives (m/s)."""
 
@@ -364,7 +354,7 @@ class ModelRunout(_ByName, Result):
 
 
 @dataclasses.dataclass(frozen=True)
-class VehicleBalance(_ByName, Result):
+class VehicleBalance(ByName, Result):
     """One vehicle's run-out energy balance (SI).
 
     Attributes
@@ -1091,23 +1081,6 @@ def _model_table(model: str, compared: list[tuple[VehicleBalance, _Run]]) -> Tab
     )
 
 
-class _Dict(dict):
-    """Nested results (dicts of frozen Results) with a ``to_dict`` for the JSON writer
-    (``analyses/rail.py`` uses it)."""
-
-    def to_dict(self) -> dict[str, Any]:
-        from crashrecon.core._result import to_builtin
-
-        def conv(x: Any) -> Any:
-            if hasattr(x, "to_dict"):
-                return x.to_dict()
-            if isinstance(x, dict):
-                return {k: conv(y) for k, y in x.items()}
-            return to_builtin(x)
-
-        return {k: conv(x) for k, x in self.items()}
-
-
 # --------------------------------------------------------------------------- skid to stop
 class SkidToStopSpec(AnalysisSpec):
     """Speed at the start of skid marks: sqrt(v_e² + 2 g s (f cos θ + sin θ))."""
@@ -1171,7 +1144,7 @@ class SkidToStopSpec(AnalysisSpec):
 
 
 @dataclasses.dataclass(frozen=True)
-class SkidToStop(_ByName, Result):
+class SkidToStop(ByName, Result):
     """Speed at the start of the skid marks (m/s) and the drag factor used (over g)."""
 
     field_kinds = MappingProxyType({"speed": "speed", "drag_factor": "dimensionless"})

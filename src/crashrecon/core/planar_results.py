@@ -238,6 +238,16 @@ class PaperImpact(Result):
         impulses equal ``r × P`` (to 1e-9 m of moment arm).
     """
 
+    field_kinds = MappingProxyType(
+        {
+            "assumed_direction": "angle",
+            "impulse_direction": "angle",
+            "direction_error": "angle",
+            "lever_arm1": "length",
+            "lever_arm2": "length",
+        }
+    )
+
     impact: PlanarImpact
     assumed_direction: Array
     impulse_direction: Array
