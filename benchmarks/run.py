@@ -72,6 +72,7 @@ PYCRASH_MPH_TO_FPS = 1.46667
 
 TARGET_MC_SECONDS = 2.0
 TARGET_MC_BYTES = 2 * 1024**3
+TARGET_MC_STATS_SHARE = 0.25
 TARGET_RATIO = {"planar": 100.0, "springs": 50.0}
 #: Issue 15 item 2: one solve against pycrash's IMPC (ratio pycrash / crashrecon at least),
 #: and the single collinear and spring solves (seconds at most).
@@ -648,6 +649,7 @@ def child_mc(case_ref: str, samples: int, seed: int, variant: str) -> dict[str, 
         case = load_case_text(BUILTIN_MC_CASE, "yaml", source="benchmarks/run.py")
     else:
         case = load_case(case_ref)
+    stats_clock = _time_statistics()
     base = maxrss_bytes()
     t0 = time.perf_counter()
     mc = run_monte_carlo(case, samples, seed, **MC_VARIANTS[variant])
@@ -664,9 +666,49 @@ def child_mc(case_ref: str, samples: int, seed: int, variant: str) -> dict[str, 
         "peak_rss_increase": peak - base,
         "largest_worker_peak_rss": worker_peak,
         "samples_done": int(getattr(mc, "samples_done", samples)),
+        "statistics_seconds": stats_clock[0],
         "invalid": int(invalid),
         "analyses": [a.type for a in case.analyses],
     }
+
+
+def _time_statistics() -> list[float]:
+    """Wrap the Monte-Carlo statistics' entry points to add up their wall time here.
+
+    Returns a one-element list that the wrappers add to: the time spent, in this
+    process, reducing outputs and inputs to partials (pilot, reduction, merging,
+    the final selection), counted once where the calls nest. Reductions done in
+    worker processes are not in it (the default variant has none).
+    """
+    from crashrecon import _mc_stream, uncertainty
+
+    total = [0.0]
+    depth = [0]
+
+    def timed(fn: Callable[..., Any]) -> Callable[..., Any]:
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            depth[0] += 1
+            t = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                depth[0] -= 1
+                if depth[0] == 0:
+                    total[0] += time.perf_counter() - t
+
+        return wrapper
+
+    # module-level names are looked up at call time, so wrapping them here counts
+    # every call; the methods are wrapped on their classes
+    uncertainty._reduce_pieces = timed(uncertainty._reduce_pieces)
+    for cls, names in (
+        (uncertainty._Tracker, ("add", "merge", "finish")),
+        (_mc_stream._Stream, ("add", "merge", "start", "stats")),
+        (_mc_stream._Plan, ("reduce",)),
+    ):
+        for name in names:
+            setattr(cls, name, timed(getattr(cls, name)))
+    return total
 
 
 #: Runs of the default Monte-Carlo variant (the best is reported, with the spread).
@@ -733,9 +775,11 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
         # shared VM one run can take 20 % longer than the next; the spread is shown
         for _ in range(MC_REPEATS if variant == "default" else 1):
             try:
+                load = _load()
                 runs.append(
                     _child(["--child-mc", ref, str(samples), str(seed), variant], timeout=1800)
                 )
+                runs[-1]["load"] = load
             except (RuntimeError, subprocess.TimeoutExpired) as exc:
                 report.add("2 MC", f"{label}, {variant}", fmt_n(samples), f"error: {exc}")
                 break
@@ -775,10 +819,21 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
             "2 MC",
             f"wall time, {r['variant']}" + (f" {marker}" if r is first else ""),
             fmt_n(samples),
-            time_text,
+            time_text + f"; load average {r['load']:.2f}",
             f"≤ {TARGET_MC_SECONDS:g} s" if default else "",
             verdict(r["seconds"] <= TARGET_MC_SECONDS) if default else "",
         )
+        if not workers and r.get("statistics_seconds") is not None:
+            share = r["statistics_seconds"] / r["seconds"]
+            report.add(
+                "2 MC",
+                f"statistics' share, {r['variant']}",
+                fmt_n(samples),
+                f"{r['statistics_seconds']:.2f} s of {r['seconds']:.2f} s = {share:.0%} (reducing, "
+                "merging and selecting the outputs' and inputs' statistics, in this process)",
+                f"≤ {TARGET_MC_STATS_SHARE:.0%}" if default else "",
+                verdict(share <= TARGET_MC_STATS_SHARE) if default else "",
+            )
         mem_text = (
             f"{fmt_bytes(max(r['all_peak_rss']))} (+{fmt_bytes(r['peak_rss_increase'])} over "
             "the loaded case; the largest of the runs)"

@@ -125,7 +125,11 @@ def test_monte_carlo_row_reports_a_measurement_or_why_not(tiny_run):
         assert mc["variant"] == "default"
         assert mc["samples_done"] == 2000
         assert mc["seconds"] > 0 and mc["peak_rss"] > mc["peak_rss_increase"] >= 0
-        assert [r["what"] for r in rows][1] == "peak memory, default"
+        whats = [r["what"] for r in rows]
+        assert whats[1:] == ["statistics' share, default", "peak memory, default"]
+        # the statistics' time is measured inside the call, so it is part of it
+        assert 0 < mc["statistics_seconds"] < mc["seconds"]
+        assert f"of {mc['seconds']:.2f} s" in rows[1]["result"]
     else:
         assert rows[0]["result"].startswith(("n/a", "error"))
 

@@ -63,6 +63,7 @@ from crashrecon._mc_stream import (  # noqa: F401 - OutputStats, circular_spread
     stats_dict,
 )
 from crashrecon.case import Case, analysis_type, map_inputs, nominal_case, uncertain_inputs
+from crashrecon.core._threads import block_map
 from crashrecon.distributions import Distribution
 from crashrecon.errors import CaseFileError, CrashReconError, InputError
 from crashrecon.export import output_samples
@@ -426,21 +427,29 @@ def _reduce_pieces(
     partials: dict[str, list] = {}
     kept: dict[str, list[np.ndarray]] = {}
     passed, warnings = [], []
+    todo: list[tuple[Any, tuple[int, Any], np.ndarray]] = []  # (key, memo key, array)
     for idx, out in pieces:
         n = int(idx.size)
         for e, arr in _arrays_of(plan, out, n):
             if e.keep:
                 kept.setdefault(e.key, []).append(arr)
             if e.summarise:
-                sp = plan.plans.get(e.key)
-                k = (id(arr), sp)
-                if k not in memo:
-                    memo[k] = (arr, _reduce_with(sp, arr))  # arr held: its id stays its own
-                partials.setdefault(e.key, []).append(memo[k][1])
+                todo.append((e.key, (id(arr), plan.plans.get(e.key)), arr))
         # each check's verdict and, per draw, how many of the piece's draws it failed
         passed.append(tuple((c.passed, n, _DrawCount.failed_in(c, n)) for c in out.checks))
         warnings += list(enumerate(out.warnings))
         count += n
+    # the outputs are reduced independently (the kernel releases the GIL): on the
+    # core's threads, each partial the same whichever thread makes it
+    fresh = list({mk: arr for _, mk, arr in todo if mk not in memo}.items())
+    done = block_map(lambda i: _reduce_with(fresh[i][0][1], fresh[i][1]), len(fresh))
+    for (mk, arr), entry in zip(fresh, done, strict=True):
+        ok, value = entry  # type: ignore[misc]
+        if not ok:
+            raise value
+        memo[mk] = (arr, value)  # arr held: its id stays its own
+    for key, mk, _ in todo:
+        partials.setdefault(key, []).append(memo[mk][1])
     merged: dict[str, Any] = {}
     for key, parts in partials.items():
         if len(parts) == 1:
