@@ -221,7 +221,9 @@ def test_forward_from_the_backward_speed_ends_where_the_path_ends(case):
             np.nan_to_num(np.sqrt(1e-14 * back.initial_speed**2) / a, posinf=np.inf) for a in decel
         )
     assert np.all(np.abs(fwd.time - back.time) <= 1e-9 * back.time + slack + 1e-12)
-    np.testing.assert_allclose(runout._forward_distance(back.initial_speed, m, segs), fwd.distance)
+    # speed_from_runout's own round trip is that forward run-out
+    trip = runout.speed_from_runout(m, segs, round_trip=True)
+    np.testing.assert_allclose(trip.round_trip_distance, fwd.distance, rtol=1e-12, atol=1e-12)
 
 
 @settings(max_examples=500, deadline=None)
@@ -304,8 +306,11 @@ def test_a_deterministic_solve_and_a_monte_carlo_array_share_the_kernel():
     # work = μ W (sideslip + arc) + μ_r W rolling (§12 on the level)
     w = 1000.0 * G
     np.testing.assert_allclose(back.work.total, mu * w * (side + 3.5) + rr * w * 8.8, rtol=RTOL)
-    trip = runout._balance_arrays(1000.0, (seg,))
-    np.testing.assert_allclose(trip.round_trip, np.hypot(8.8, side), rtol=1e-9)
+    # the forward run-out from the backward result covers the path again (Σ L, one segment)
+    trip = runout.speed_from_runout(1000.0, (seg,), round_trip=True)
+    assert back.round_trip_distance is None
+    np.testing.assert_allclose(trip.initial_speed, back.initial_speed, rtol=RTOL)
+    np.testing.assert_allclose(trip.round_trip_distance, np.hypot(8.8, side), rtol=1e-9)
 
 
 def test_effective_drag_factor_is_the_level_deceleration_of_a_segment():
@@ -344,7 +349,6 @@ def test_energy_functions_equal_their_formulas(data):
     np.testing.assert_allclose(ke.translational, trans, rtol=RTOL)
     np.testing.assert_allclose(ke.rotational, rot, rtol=RTOL)
     np.testing.assert_allclose(ke.total, trans + rot, rtol=RTOL)
-    np.testing.assert_allclose(runout._kinetic_total(m, v, w, i), trans + rot, rtol=RTOL)
     work = np.abs(np.asarray(pick(0, 5e5)))
     v2 = 2.0 * work / m_ - i_**2 * w_**2
     if np.any(v2 < 0):

@@ -624,18 +624,16 @@ def _couple(
 
 
 def _backward(work_mass: Any, segs: tuple[runout.PathSegment, ...], end_speed: Any) -> Any:
-    """speed_from_runout's initial speed, time and work, with the forward round trip;
-    a round trip that fails raises its error here (its samples are set aside)."""
-    back = runout._balance_arrays(work_mass, segs, end_speed=end_speed)
-    if back.round_trip is None:
-        runout._forward_distance(back.initial_speed, work_mass, segs)  # raises its error
-    return back
+    """speed_from_runout with the forward round trip (a round trip that fails raises
+    its error here: its samples are set aside). The yaw is the adapter's own business:
+    the rotational energy is taken out after, by post_impact_speed."""
+    return runout.speed_from_runout(work_mass, segs, end_speed=end_speed, round_trip=True)
 
 
 def _work_speed(x: CoreInputs, j: int, work_mass: Any, segs: tuple, gyration: Any) -> Any:
     """The work and speed just after the impact under the model not chosen (no round trip)."""
     m, end_speed = x[f"{j}.mass"], x[f"{j}.end_speed"]
-    work = runout._balance_arrays(work_mass, segs, end_speed=end_speed).work
+    work = runout.speed_from_runout(work_mass, segs, end_speed=end_speed).work
     speed = runout.post_impact_speed(
         work.total + 0.5 * m * end_speed**2, m, x[f"{j}.yaw_rate_after"], gyration
     )
@@ -681,7 +679,7 @@ def _vehicle(x: CoreInputs, j: int, model: str) -> tuple[VehicleBalance, _Run]:
     v_after = _impact_speed(x, j)
     impact = rec = predicted = None
     if v_after is not None:
-        impact = runout._kinetic_total(m, v_after, yaw_after, gyration)
+        impact = runout.kinetic_energy(m, v_after, yaw_after, gyration).total
         rec = runout.reconcile(impact, energy)
         # forward check: the run-out the impact-derived energy would give on the same path;
         # on a deterministic solve only — on Monte-Carlo arrays it would double the run's time
@@ -698,7 +696,7 @@ def _vehicle(x: CoreInputs, j: int, model: str) -> tuple[VehicleBalance, _Run]:
         paper,
         back.time,
         back.initial_speed,
-        back.round_trip,
+        back.round_trip_distance,
         impact,
         v_after,
         end_speed,
@@ -786,8 +784,11 @@ class RunoutEnergyBalanceAdapter(Adapter):
                 gyration = _needs_gyration(
                     x[f"{j}.yaw_rate_before"], _radius_of_gyration(x, j), x[f"{j}.where"]
                 )
-                e0 = e0 + runout._kinetic_total(
-                    x[f"{j}.mass"], x[f"{j}.speed_before"], x[f"{j}.yaw_rate_before"], gyration
+                e0 = (
+                    e0
+                    + runout.kinetic_energy(
+                        x[f"{j}.mass"], x[f"{j}.speed_before"], x[f"{j}.yaw_rate_before"], gyration
+                    ).total
                 )
             c = runout.collision_energy_balance(
                 e0,

@@ -51,10 +51,9 @@ Surface* (the exponential fall of wet friction with slip speed used by
 
 from __future__ import annotations
 
-import contextlib
 import math
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 from typing import Any
 
@@ -106,7 +105,7 @@ from crashrecon.core.runout_path import (
     tyre_sweep_radius,
     unit_law,
 )
-from crashrecon.errors import ConvergenceError, CrashReconError, InputError, NoSolutionError
+from crashrecon.errors import ConvergenceError, InputError, NoSolutionError
 
 __all__ = [
     "KMH",
@@ -366,20 +365,6 @@ def kinetic_energy(
     trans = 0.5 * m * v**2
     rot = 0.5 * m * i**2 * w**2
     return KineticEnergy(translational=trans, rotational=rot, total=trans + rot)
-
-
-def _kinetic_total(
-    mass: ArrayLike,
-    speed: ArrayLike,
-    yaw_rate: ArrayLike = 0.0,
-    radius_of_gyration: ArrayLike = 0.0,
-) -> Array:
-    """``kinetic_energy(...).total``, J (without the other two arrays)."""
-    m = _positive(mass, "mass", "kg")
-    v = _finite(speed, "speed")
-    w = _finite(yaw_rate, "yaw_rate")
-    i = _nonnegative(radius_of_gyration, "radius_of_gyration", "m")
-    return 0.5 * m * v**2 + 0.5 * m * i**2 * w**2
 
 
 def post_impact_speed(
@@ -674,23 +659,6 @@ def runout_distance(
     )
 
 
-def _forward_distance(
-    initial_speed: ArrayLike,
-    mass: ArrayLike,
-    segments: Sequence[PathSegment] | PathSegment,
-    gravity: float = STANDARD_GRAVITY,
-) -> Array:
-    """``runout_distance(initial_speed, mass, segments).distance`` without the itemised work.
-
-    The same numbers and errors (the round-trip check of the run-out adapter
-    needs nothing else).
-    """
-    m = _positive(mass, "mass", "kg")
-    segs = check_segments(segments)
-    v = _nonnegative(initial_speed, "initial_speed", "m/s")
-    return forward_runout(v, _forward_laws(segs, m, gravity)).distance
-
-
 @dataclass(frozen=True)
 class RunoutSpeed(Result):
     """Backward analysis: speed just after the impact from the run-out (SI).
@@ -707,6 +675,11 @@ class RunoutSpeed(Result):
         Duration of the run-out, s.
     work
         Itemised work of the resistances, J.
+    round_trip_distance
+        With ``round_trip=True``: the distance the forward run-out
+        (:func:`runout_distance`) from this energy covers on the same path, m.
+        It equals the path's length (``Σ L``) where the two integrations agree:
+        a check of the backward solution, not a second result. Else ``None``.
     """
 
     initial_speed: Array
@@ -714,6 +687,7 @@ class RunoutSpeed(Result):
     entry_speeds: tuple[Array, ...]
     time: Array
     work: RunoutWork
+    round_trip_distance: Array | None = None
 
 
 def speed_from_runout(
@@ -724,6 +698,7 @@ def speed_from_runout(
     yaw_rate: ArrayLike = 0.0,
     radius_of_gyration: ArrayLike = 0.0,
     gravity: float = STANDARD_GRAVITY,
+    round_trip: bool = False,
 ) -> RunoutSpeed:
     """Backward analysis (§11): the speed just after the impact from the path to rest.
 
@@ -746,16 +721,25 @@ def speed_from_runout(
         taken out of the balance before the translational speed is solved.
     gravity
         m/s².
+    round_trip
+        Also run the forward run-out from the result's energy over the same
+        path (and its last surface continued), into ``round_trip_distance``.
 
     Raises
     ------
     NoSolutionError
         The vehicle could not have come to rest there, or its rotational
-        energy alone exceeds the work.
+        energy alone exceeds the work; with ``round_trip``, the errors of
+        :func:`runout_distance` from that energy.
     """
     m = _positive(mass, "mass", "kg")
     segs = check_segments(segments)
-    return _backward(m, segs, end_speed, yaw_rate, radius_of_gyration, gravity)[0]
+    speed, forward = _backward(m, segs, end_speed, yaw_rate, radius_of_gyration, gravity)
+    if not round_trip:
+        return speed
+    # the energy-equivalent speed sqrt(2E/M): the rotational share runs out as well
+    trip = forward_runout(np.sqrt(2.0 * speed.energy / m), forward).distance
+    return replace(speed, round_trip_distance=trip)
 
 
 def _backward(
@@ -958,45 +942,3 @@ def friction_scale_for_distance(
     else:  # pragma: no cover
         raise ConvergenceError("could not bracket the friction factor")
     return float(brentq(miss, 0.0, hi, xtol=xtol, rtol=1e-12))
-
-
-# --------------------------------------------------------------------------- adapter helpers
-@contextlib.contextmanager
-def _same_arrays() -> Iterator[None]:
-    """Does nothing; kept while the run-out adapter still enters it.
-
-    It once let the checks of the arrays inside remember their ranges by
-    ``id()``; the checks now look at each array they are given.
-    """
-    yield
-
-
-@dataclass(frozen=True)
-class _Balance:
-    """What the run-out energy balance uses of :func:`speed_from_runout`, with the round trip.
-
-    ``round_trip`` is ``runout_distance(initial_speed, mass, segments).distance``,
-    or None where that raises (the adapter then asks for it and gets the error).
-    """
-
-    initial_speed: Array
-    time: Array
-    work: RunoutWork
-    round_trip: Array | None
-
-
-def _balance_arrays(
-    mass: ArrayLike,
-    segments: Sequence[PathSegment] | PathSegment,
-    end_speed: ArrayLike = 0.0,
-    gravity: float = STANDARD_GRAVITY,
-) -> _Balance:
-    """``speed_from_runout(mass, segments, end_speed=end_speed)`` and its forward round trip."""
-    m = _positive(mass, "mass", "kg")
-    segs = check_segments(segments)
-    back, forward = _backward(m, segs, end_speed, 0.0, 0.0, gravity)
-    try:
-        trip = forward_runout(back.initial_speed, forward).distance
-    except CrashReconError:
-        trip = None
-    return _Balance(back.initial_speed, back.time, back.work, trip)
