@@ -227,3 +227,52 @@ def test_a_single_solve_starts_no_compiler_and_arrays_do():
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout.strip().splitlines()[-1]) == {"single": False, "arrays": True}
+
+
+@pytest.mark.parametrize("fixed2", [False, True])
+def test_contact_functions_run_on_arrays_as_on_numbers_and_match_the_impulse_response(fixed2):
+    # contact_velocity, contact_normal and inverse_mass are shared by the compiled
+    # kernel (numbers) and the paper's procedure (numpy arrays): the same function.
+    from crashrecon.core import _planar_kernels as k
+
+    rng = np.random.default_rng(11)
+    n = 200
+    m1, m2 = rng.uniform(800, 2500, n), rng.uniform(800, 2500, n)
+    j1, j2 = rng.uniform(1000, 4000, n), rng.uniform(1000, 4000, n)
+    x1, y1, x2, y2 = (rng.uniform(-3, 3, n) for _ in range(4))
+    vx1, vy1, vx2, vy2 = (rng.uniform(-20, 20, n) for _ in range(4))
+    w1, w2 = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n)
+    cx, cy, theta = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
+    if fixed2:
+        m2, j2 = np.full(n, np.inf), np.full(n, np.inf)
+    kin = k.contact_velocity(x1, y1, vx1, vy1, w1, x2, y2, vx2, vy2, w2, cx, cy, fixed2)
+    normal = k.contact_normal(x1, y1, x2, y2, kin[0], kin[1], np.sin(theta), np.cos(theta), fixed2)
+    kmat = k.inverse_mass(m1, j1, kin[0], kin[1], m2, j2, kin[2], kin[3], fixed2)
+    for i in range(0, n, 37):
+        one = k.contact_velocity(
+            x1[i], y1[i], vx1[i], vy1[i], w1[i], x2[i], y2[i], vx2[i], vy2[i], w2[i],
+            cx[i], cy[i], fixed2,
+        )  # fmt: skip
+        np.testing.assert_allclose(one, [np.broadcast_to(a, (n,))[i] for a in kin], rtol=1e-15)
+        nrm = k.contact_normal(
+            x1[i], y1[i], x2[i], y2[i], one[0], one[1], np.sin(theta[i]), np.cos(theta[i]), fixed2
+        )
+        assert nrm[:2] == pytest.approx((normal[0][i], normal[1][i]), rel=1e-15)
+    # the normal: unit, perpendicular to the tangent (cos θ, sin θ), pointing to body 2
+    nx, ny, degenerate = normal
+    assert not np.any(degenerate)
+    np.testing.assert_allclose(nx * nx + ny * ny, 1.0, rtol=1e-14)
+    np.testing.assert_allclose(nx * np.cos(theta) + ny * np.sin(theta), 0.0, atol=1e-14)
+    towards = (cx - x1, cy - y1) if fixed2 else (x2 - x1, y2 - y1)
+    assert np.all(nx * towards[0] + ny * towards[1] > 0)
+    # K P = −Δw: a unit impulse P on body 2 (−P on body 1) changes the relative velocity
+    # of the contact points by −K P (rigid bodies: Δv = ±P/m, Δω = ±(r × P)/J)
+    r1x, r1y, r2x, r2y = kin[:4]
+    for px, py in ((1.0, 0.0), (0.0, 1.0), (0.6, -0.8)):
+        dvx1, dvy1, dw1 = -px / m1, -py / m1, -(r1x * py - r1y * px) / j1
+        dvx2, dvy2, dw2 = px / m2, py / m2, (r2x * py - r2y * px) / j2
+        dwx = (dvx1 - dw1 * r1y) - (dvx2 - dw2 * r2y)
+        dwy = (dvy1 + dw1 * r1x) - (dvy2 + dw2 * r2x)
+        kxx, kxy, kyy = kmat
+        np.testing.assert_allclose(kxx * px + kxy * py, -dwx, rtol=1e-12)
+        np.testing.assert_allclose(kxy * px + kyy * py, -dwy, rtol=1e-12)

@@ -12,7 +12,8 @@ from crashrecon.core._jit import compile_module
 _compiled = compile_module(
     _source,
     (
-        "_div", "_pdof", "_clock", "_vehicle", "impulse", "velocities", "outputs",
+        "_div", "_pdof", "_clock", "_vehicle", "contact_velocity", "contact_normal",
+        "inverse_mass", "impulse", "velocities", "outputs",
         "_copy_out", "velocities_loop", "full_loop", "outputs_loop",
     ),
 )  # fmt: skip

@@ -5,6 +5,10 @@ Every formula of :func:`crashrecon.core.planar.impact` and
 in :mod:`crashrecon.core.planar`) is a plain Python function of floats here,
 using :mod:`math` only:
 
+- :func:`contact_velocity`, :func:`contact_normal`, :func:`inverse_mass`: the
+  lever arms and relative velocity at the impact point, the contact plane's
+  normal and ``K`` in any frame; plain arithmetic, so the paper's procedure
+  (:mod:`crashrecon.core.planar_paper`) runs them on numpy arrays as well;
 - :func:`impulse`: the contact frame, the inverse effective mass ``K``, the
   critical impulse limited by friction (or a given impulse ratio) and the
   per-sample checks, as a status code (:data:`CHECKS`) and the offending value;
@@ -130,6 +134,87 @@ def _div(a: float, b: float) -> float:
     return math.copysign(_INF, a) * math.copysign(1.0, b)
 
 
+# The three functions below are plain arithmetic without a branch on a sample's
+# values, so they also run on numpy arrays as they are: the paper's procedure
+# (crashrecon.core.planar_paper) evaluates them on whole arrays.
+
+
+def contact_velocity(
+    x1: Any, y1: Any, vx1: Any, vy1: Any, w1: Any,
+    x2: Any, y2: Any, vx2: Any, vy2: Any, w2: Any,
+    cx: Any, cy: Any, fixed2: bool,
+) -> tuple[Any, Any, Any, Any, Any, Any]:  # fmt: skip
+    """Lever arms ``r_i = C − x_i`` and relative velocity ``w = v_C1 − v_C2`` at ``C`` (SI).
+
+    The material point of vehicle i at ``C`` moves at ``v_i + ω_i ẑ × r_i`` with
+    ``ẑ × r = (−r_y, r_x)``. Against an obstacle ``r_2 = 0`` and ``v_C2 = v_2``.
+    Returns ``(r1x, r1y, r2x, r2y, wx, wy)``.
+    """
+    r1x = cx - x1
+    r1y = cy - y1
+    if fixed2:
+        r2x = 0.0
+        r2y = 0.0
+        vc2x = vx2
+        vc2y = vy2
+    else:
+        r2x = cx - x2
+        r2y = cy - y2
+        vc2x = vx2 - w2 * r2y
+        vc2y = vy2 + w2 * r2x
+    wx = (vx1 - w1 * r1y) - vc2x
+    wy = (vy1 + w1 * r1x) - vc2y
+    return r1x, r1y, r2x, r2y, wx, wy
+
+
+def contact_normal(
+    x1: Any, y1: Any, x2: Any, y2: Any, r1x: Any, r1y: Any,
+    sin_t: Any, cos_t: Any, fixed2: bool,
+) -> tuple[Any, Any, Any]:  # fmt: skip
+    """Unit normal of the contact plane whose tangent points at θ, oriented from 1 to 2.
+
+    ``(−sin θ, cos θ)`` turned towards vehicle 2's c.g. (towards ``C`` against an
+    obstacle, whose c.g. is undefined). Returns ``(nx, ny, degenerate)``:
+    ``degenerate`` is true where the plane runs through both points (to 1e-9 of
+    their distance), so that it does not separate the bodies.
+    """
+    if fixed2:
+        dx = r1x
+        dy = r1y
+    else:
+        dx = x2 - x1
+        dy = y2 - y1
+    nx0 = -sin_t
+    ny0 = cos_t
+    side = nx0 * dx + ny0 * dy
+    degenerate = abs(side) <= 1e-9 * (dx * dx + dy * dy) ** 0.5
+    sgn = (side > 0) * 2.0 - 1.0  # +1 where side > 0, else −1
+    return sgn * nx0, sgn * ny0, degenerate
+
+
+def inverse_mass(
+    m1: Any, J1: Any, a1: Any, b1: Any, m2: Any, J2: Any, a2: Any, b2: Any, fixed2: bool
+) -> tuple[Any, Any, Any]:
+    """Inverse effective mass ``K`` at ``C`` in a right-handed frame ``(e_a, e_b)`` (1/kg).
+
+    ``(a_i, b_i)`` are the components of the lever arm ``r_i`` along ``e_a`` and
+    ``e_b``: ``K = (1/m_1 + 1/m_2) I + Σ (ẑ × r_i)(ẑ × r_i)ᵀ / J_i``, so
+    ``K_aa = Σ 1/m + Σ b_i²/J_i``, ``K_ab = −Σ a_i b_i/J_i``, ``K_bb = Σ 1/m + Σ a_i²/J_i``
+    (vehicle 2's terms vanish against an obstacle). Returns ``(K_aa, K_ab, K_bb)``.
+    """
+    ims = 1.0 / m1 + 1.0 / m2
+    iJ1 = 1.0 / J1
+    kaa = ims + iJ1 * (b1 * b1)
+    kab = -iJ1 * (a1 * b1)
+    kbb = ims + iJ1 * (a1 * a1)
+    if not fixed2:
+        iJ2 = 1.0 / J2
+        kaa = kaa + iJ2 * (b2 * b2)
+        kab = kab - iJ2 * (a2 * b2)
+        kbb = kbb + iJ2 * (a2 * a2)
+    return kaa, kab, kbb
+
+
 def impulse(
     m1: float, J1: float, x1: float, y1: float, vx1: float, vy1: float, w1: float,
     m2: float, J2: float, x2: float, y2: float, vx2: float, vy2: float, w2: float,
@@ -152,34 +237,12 @@ def impulse(
     angle the caller has).
     """
     nan = math.nan
-    # Material-point velocity at C: v + ω ẑ×r with ẑ×r = (−r_y, r_x).
-    r1x = cx - x1
-    r1y = cy - y1
-    if fixed2:
-        r2x = 0.0
-        r2y = 0.0
-        vc2x = vx2
-        vc2y = vy2
-        dx = r1x
-        dy = r1y
-    else:
-        r2x = cx - x2
-        r2y = cy - y2
-        vc2x = vx2 - w2 * r2y
-        vc2y = vy2 + w2 * r2x
-        dx = x2 - x1
-        dy = y2 - y1
-    wx = (vx1 - w1 * r1y) - vc2x
-    wy = (vy1 + w1 * r1x) - vc2y
-    # Unit normal of the plane whose tangent points at θ, oriented from 1 to 2.
-    nx0 = -sin_t
-    ny0 = cos_t
-    side = nx0 * dx + ny0 * dy
-    if abs(side) <= 1e-9 * math.sqrt(dx * dx + dy * dy):
+    r1x, r1y, r2x, r2y, wx, wy = contact_velocity(
+        x1, y1, vx1, vy1, w1, x2, y2, vx2, vy2, w2, cx, cy, fixed2
+    )
+    nx, ny, degenerate = contact_normal(x1, y1, x2, y2, r1x, r1y, sin_t, cos_t, fixed2)
+    if degenerate:
         return (1.0, 0.0, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0.0)
-    sgn = 1.0 if side > 0 else -1.0
-    nx = sgn * nx0
-    ny = sgn * ny0
     tx = -ny
     ty = nx
     wn = wx * nx + wy * ny
@@ -187,20 +250,10 @@ def impulse(
     if not wn > 0:
         return (2.0, wn, nx, ny, wn, wt, nan, nan, nan, nan, nan, nan, 0.0)
     # Inverse effective mass K at C in the (n, t) frame.
-    r1n = r1x * nx + r1y * ny
-    r1t = r1x * tx + r1y * ty
-    ims = 1.0 / m1 + 1.0 / m2
-    iJ1 = 1.0 / J1
-    knn = ims + iJ1 * (r1t * r1t)
-    knt = -iJ1 * (r1n * r1t)
-    ktt = ims + iJ1 * (r1n * r1n)
-    if not fixed2:
-        r2n = r2x * nx + r2y * ny
-        r2t = r2x * tx + r2y * ty
-        iJ2 = 1.0 / J2
-        knn = knn + iJ2 * (r2t * r2t)
-        knt = knt - iJ2 * (r2n * r2t)
-        ktt = ktt + iJ2 * (r2n * r2n)
+    knn, knt, ktt = inverse_mass(
+        m1, J1, r1x * nx + r1y * ny, r1x * tx + r1y * ty,
+        m2, J2, r2x * nx + r2y * ny, r2x * tx + r2y * ty, fixed2,
+    )  # fmt: skip
     det = knn * ktt - knt * knt
     # Critical impulse over (1 + k): K⁻¹ (w_n, ρ w_t); the full impact P_c = K⁻¹ w for ρ = 1.
     wt_c = rho * wt

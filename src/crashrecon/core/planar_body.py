@@ -21,7 +21,7 @@ from crashrecon.core._checks import (
     check_positive,
     check_positive_or_inf,
 )
-from crashrecon.errors import InputError, NoSolutionError
+from crashrecon.errors import InputError
 
 __all__ = ["PlanarBody", "direction_angle", "pdof_clock"]
 
@@ -317,65 +317,3 @@ class _Kin:
 #: No output targets: every operation allocates its result (a single block,
 #: the first block of many, or an analysis that is not blocked).
 _NO_DEST: dict[str, Any] = {}
-_NO_PAIR = (None, None)
-
-
-def _kinematics(b1: _Body, b2: _Body, cx: Any, cy: Any, dest: dict[str, Any] = _NO_DEST) -> _Kin:
-    # Material-point velocity at C: v + ω ẑ×r with ẑ×r = (−r_y, r_x).
-    r1x = cx - b1.x
-    r1y = cy - b1.y
-    if b2.fixed:
-        r2x = r2y = 0.0
-        vc2x, vc2y = b2.vx, b2.vy
-    else:
-        r2x = cx - b2.x
-        r2y = cy - b2.y
-        vc2x = b2.vx - b2.w * r2y
-        vc2y = b2.vy + b2.w * r2x
-    ox, oy = dest.get("relative_velocity_before", _NO_PAIR)
-    wx = np.subtract(b1.vx - b1.w * r1y, vc2x, out=ox)
-    wy = np.subtract(b1.vy + b1.w * r1x, vc2y, out=oy)
-    return _Kin(r1x, r1y, r2x, r2y, wx, wy)
-
-
-def _normal(
-    b1: _Body, b2: _Body, kin: _Kin, theta: Any, offset: int, dest: dict[str, Any] = _NO_DEST
-) -> tuple[Any, Any]:
-    # Unit normal of the plane whose tangent points at θ, oriented from 1 to 2.
-    nx0, ny0 = -np.sin(theta), np.cos(theta)
-    if b2.fixed:
-        dx, dy = kin.r1x, kin.r1y
-        what = "vehicle 1's c.g. and the impact point"
-    else:
-        dx, dy = b2.x - b1.x, b2.y - b1.y
-        what = "two c.g.s"
-    side = nx0 * dx + ny0 * dy
-    bad = np.abs(side) <= 1e-9 * _norm(dx, dy)
-    if np.any(bad):
-        bad = np.asarray(bad)
-        raise InputError(
-            "contact_plane_angle",
-            f"{np.degrees(_first_value(bad, theta)):.6g}°{_index_text(bad, offset)}",
-            reason=f"the contact plane runs through both the {what}, so it does not "
-            "separate the bodies; give the direction of the contact plane's tangent",
-            mask=bad,
-            check="contact_plane",
-        )
-    # +1 where side > 0, else −1 (as np.where(side > 0, 1.0, -1.0), without a branch).
-    sgn = (side > 0) * 2.0 - 1.0
-    ox, oy = dest.get("normal", _NO_PAIR)
-    return np.multiply(sgn, nx0, out=ox), np.multiply(sgn, ny0, out=oy)
-
-
-def _require_approach(wn: Any, offset: int) -> None:
-    bad = np.asarray(~(wn > 0))
-    if np.any(bad):
-        raise NoSolutionError(
-            "the bodies do not approach each other at the impact point: normal closing "
-            f"speed {_first_value(bad, wn):.6g} m/s <= 0{_index_text(bad, offset)}. Check "
-            "the velocities, the impact point and the contact plane (its normal points "
-            "from vehicle 1 to vehicle 2).",
-            mask=bad,
-            check="approach",
-            field="normal_closing_speed",
-        )

@@ -25,6 +25,7 @@ from crashrecon.core._planar_blocks import (
     _outputs,
     _store,
 )
+from crashrecon.core._planar_kernels import contact_normal, contact_velocity, inverse_mass
 from crashrecon.core.planar import (
     _body_arrays,
 )
@@ -34,12 +35,10 @@ from crashrecon.core.planar_body import (
     _Body,
     _check_pair,
     _components,
+    _first_value,
     _index_text,
     _Kin,
-    _kinematics,
     _norm,
-    _normal,
-    _require_approach,
     _vector,
     _wrap,
 )
@@ -101,18 +100,53 @@ def _iterate_direction(
         phi = np.where(done, phi, phi + np.clip(secant, -0.3, 0.3))
 
 
+def _kinematics(b1: _Body, b2: _Body, cx: Any, cy: Any) -> _Kin:
+    """Lever arms and relative velocity at ``C`` (the planar kernel's, on arrays)."""
+    return _Kin(
+        *contact_velocity(b1.x, b1.y, b1.vx, b1.vy, b1.w, b2.x, b2.y, b2.vx, b2.vy, b2.w,
+                          cx, cy, b2.fixed)
+    )  # fmt: skip
+
+
+def _normal(b1: _Body, b2: _Body, kin: _Kin, theta: Any) -> tuple[Any, Any]:
+    """The contact plane's unit normal, from vehicle 1 to 2 (the planar kernel's, on arrays)."""
+    nx, ny, degenerate = contact_normal(
+        b1.x, b1.y, b2.x, b2.y, kin.r1x, kin.r1y, np.sin(theta), np.cos(theta), b2.fixed
+    )
+    bad = np.asarray(degenerate)
+    if np.any(bad):
+        what = "vehicle 1's c.g. and the impact point" if b2.fixed else "two c.g.s"
+        raise InputError(
+            "contact_plane_angle",
+            f"{np.degrees(_first_value(bad, theta)):.6g}°{_index_text(bad, 0)}",
+            reason=f"the contact plane runs through both the {what}, so it does not "
+            "separate the bodies; give the direction of the contact plane's tangent",
+            mask=bad,
+            check="contact_plane",
+        )
+    return nx, ny
+
+
+def _require_approach(wn: Any) -> None:
+    bad = np.asarray(~(wn > 0))
+    if np.any(bad):
+        raise NoSolutionError(
+            "the bodies do not approach each other at the impact point: normal closing "
+            f"speed {_first_value(bad, wn):.6g} m/s <= 0{_index_text(bad, 0)}. Check "
+            "the velocities, the impact point and the contact plane (its normal points "
+            "from vehicle 1 to vehicle 2).",
+            mask=bad,
+            check="approach",
+            field="normal_closing_speed",
+        )
+
+
 def _full_impact_direction(b1: _Body, b2: _Body, kin: _Kin) -> Any:
     """Direction of the full-impact compression impulse ``K⁻¹ w`` on vehicle 2, rad."""
-    ims = 1.0 / b1.m + 1.0 / b2.m
-    iJ1 = 1.0 / b1.J
-    kxx = ims + iJ1 * kin.r1y * kin.r1y
-    kxy = -iJ1 * kin.r1x * kin.r1y
-    kyy = ims + iJ1 * kin.r1x * kin.r1x
-    if not b2.fixed:
-        iJ2 = 1.0 / b2.J
-        kxx = kxx + iJ2 * kin.r2y * kin.r2y
-        kxy = kxy - iJ2 * kin.r2x * kin.r2y
-        kyy = kyy + iJ2 * kin.r2x * kin.r2x
+    # K in the global frame (e_a, e_b) = (x, y): the lever arms' components are (r_x, r_y)
+    kxx, kxy, kyy = inverse_mass(
+        b1.m, b1.J, kin.r1x, kin.r1y, b2.m, b2.J, kin.r2x, kin.r2y, b2.fixed
+    )
     # K⁻¹ w up to the positive factor 1/det.
     return np.arctan2(kxx * kin.wy - kxy * kin.wx, kyy * kin.wx - kxy * kin.wy)
 
@@ -423,10 +457,10 @@ def impact_paper(
         nx, ny = ex, ey
     else:
         theta = check_finite(contact_plane_angle, "contact_plane_angle")
-        nx, ny = _normal(b1, b2, kin, theta, 0)
+        nx, ny = _normal(b1, b2, kin, theta)
     tx, ty = -ny, nx
     if contact_plane_angle is not None:
-        _require_approach(kin.wx * nx + kin.wy * ny, 0)
+        _require_approach(kin.wx * nx + kin.wy * ny)
     pnc = pcx * nx + pcy * ny
     ptc = pcx * tx + pcy * ty
     f = 1.0 + k
