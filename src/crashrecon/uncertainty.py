@@ -599,9 +599,12 @@ class _Tracker:
             idx, out = pieces[0]
             self._setup(out, int(idx.size))
             first = dict(_arrays_of(self.plan(), out, int(idx.size)))
-            for e, arr in first.items():  # the first piece is the pilot
-                if e.summarise:
-                    self.streams[e.key].start(arr)
+            # the first piece is the pilot: each stream's start is its own (threads)
+            pilots = [(self.streams[e.key], arr) for e, arr in first.items() if e.summarise]
+            for entry in block_map(lambda i: pilots[i][0].start(pilots[i][1]), len(pilots)):
+                ok, value = entry  # type: ignore[misc]
+                if not ok:
+                    raise value
         self.merge(chunk, offset, _reduce_pieces(self.plan(), pieces, {}))
 
     def merge(self, chunk: int, offset: int, red: _Reduced) -> None:
