@@ -95,6 +95,10 @@ BYTES_PER_SAMPLE = {
         "reads the same 120 B; writes 72 outputs, 2 clock hours, sliding and a status (594 B)",
     ),
 }
+#: Of those, the bytes read (the rest are written to the fresh output arrays).
+BYTES_READ = {"collinear": 40, "planar_velocities": 120, "planar": 120}
+BYTES_READ["planar_velocities_1t"] = BYTES_READ["planar_velocities"]
+BYTES_READ["planar_1t"] = BYTES_READ["planar"]
 BYTES_PER_SAMPLE["planar_velocities_1t"] = BYTES_PER_SAMPLE["planar_velocities"]
 BYTES_PER_SAMPLE["planar_1t"] = BYTES_PER_SAMPLE["planar"]
 
@@ -474,6 +478,7 @@ def child_scaling(key: str, sizes: Sequence[int], repeats: int, seed: int) -> di
     # Build and run one tiny call first so imports and caches are not timed.
     w.make(np.random.default_rng(seed), 8)()
     bandwidth = [copy_bandwidth()]
+    first_touch = [first_touch_bandwidth()]
     base = maxrss_bytes()
     points: list[dict[str, Any]] = []
     prev: tuple[int, float] | None = None
@@ -509,7 +514,14 @@ def child_scaling(key: str, sizes: Sequence[int], repeats: int, seed: int) -> di
         del call
     # The bandwidth now, again: the best of before and after the timings is the bound's.
     bandwidth.append(copy_bandwidth())
-    return {"key": key, "baseline_rss": base, "points": points, "copy_bandwidth": bandwidth}
+    first_touch.append(first_touch_bandwidth())
+    return {
+        "key": key,
+        "baseline_rss": base,
+        "points": points,
+        "copy_bandwidth": bandwidth,
+        "first_touch_bandwidth": first_touch,
+    }
 
 
 def scalar_call_time(w: Workload, repeats: int, prebuilt: bool = False) -> float:
@@ -534,6 +546,22 @@ def copy_bandwidth(nbytes: int = 2**26, repeats: int = 7) -> float:
         np.copyto(dst, src)
         best = min(best, time.perf_counter() - t0)
     return 2 * nbytes / best
+
+
+def first_touch_bandwidth(nbytes: int = 80 * 2**20, repeats: int = 7) -> float:
+    """Bytes per second written into fresh memory: ``np.empty`` then a fill, best of ``repeats``.
+
+    What a solver pays for each output byte it returns in a new array: the page
+    faults and the kernel's zeroing of the pages come before the write itself.
+    """
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        a = np.empty(nbytes // 8)
+        a.fill(1.0)
+        best = min(best, time.perf_counter() - t0)
+        del a
+    return nbytes / best
 
 
 def numpy_reference(sizes: Sequence[int]) -> list[dict[str, float]]:
@@ -855,15 +883,35 @@ def part_mc(report: Report, samples: int, seed: int, variants: Sequence[str]) ->
 
 
 def _bound_row(
-    report: Report, w: Workload, n: int, per_sample: float, bandwidth: list[float]
+    report: Report,
+    w: Workload,
+    n: int,
+    per_sample: float,
+    bandwidth: list[float],
+    first_touch: Sequence[float] = (),
 ) -> None:
-    """Time per sample next to the bandwidth bound: bytes per sample / copy bandwidth."""
+    """Time per sample next to the bandwidth bound: bytes per sample / copy bandwidth.
+
+    With ``first_touch`` (bytes/s into fresh memory, measured in the same process)
+    also the bound of a call that returns its outputs in new arrays: the reads at
+    the copy bandwidth, the writes at the first-touch rate. The target is judged
+    on the copy bandwidth, as issue 15 defines it.
+    """
     if w.key not in BYTES_PER_SAMPLE or not bandwidth:
         return
     nbytes, what = BYTES_PER_SAMPLE[w.key]
     bw = max(bandwidth)
     bound = nbytes / bw
     ratio = per_sample / bound
+    fresh_text = ""
+    if first_touch and w.key in BYTES_READ:
+        ft = max(first_touch)
+        read = BYTES_READ[w.key]
+        fresh = read / bw + (nbytes - read) / ft
+        fresh_text = (
+            f"; into fresh output arrays (first touch {ft / 1e9:.3g} GB/s here: page faults "
+            f"and zeroing) the bound is {fmt_time(fresh)} → {per_sample / fresh:.3g}×"
+        )
     target = TARGET_BOUND.get(w.key.removesuffix("_1t"))
     marker = report.note(
         "Bandwidth bound = bytes the solver must read and write per sample / the copy bandwidth "
@@ -877,7 +925,7 @@ def _bound_row(
         fmt_n(n),
         f"{fmt_time(per_sample)}/sample; bound {nbytes} B ({what}) / "
         f"{bw / 1e9:.3g} GB/s = {fmt_time(bound)} → {ratio:.3g}× the bound "
-        f"(copy bandwidth {', '.join(f'{b / 1e9:.3g}' for b in bandwidth)} GB/s)",
+        f"(copy bandwidth {', '.join(f'{b / 1e9:.3g}' for b in bandwidth)} GB/s){fresh_text}",
         f"≤ {target:g}× the bound" if target else "",
         verdict(ratio <= target) if target else "",
     )
@@ -943,7 +991,14 @@ def part_throughput_and_scaling(
                 f"peak +{fmt_bytes(tp['peak_rss_increase'])}",
                 note=w.description,
             )
-            _bound_row(report, w, n_throughput, t / n_throughput, res.get("copy_bandwidth", []))
+            _bound_row(
+                report,
+                w,
+                n_throughput,
+                t / n_throughput,
+                res.get("copy_bandwidth", []),
+                res.get("first_touch_bandwidth", ()),
+            )
         else:
             text = f"skipped: {tp['skipped']}" if "skipped" in tp else "not measured"
             done = [p for p in res["points"] if "seconds" in p]
