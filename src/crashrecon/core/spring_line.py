@@ -26,6 +26,7 @@ from crashrecon.core._checks import (
     check_positive,
     check_positive_or_inf,
 )
+from crashrecon.core._ode import brentq, dop853
 from crashrecon.core._result import Result
 from crashrecon.core.spring_laws import (
     CrushLaw,
@@ -33,21 +34,6 @@ from crashrecon.core.spring_laws import (
     _check_law,
 )
 from crashrecon.errors import ConvergenceError, InputError, NoSolutionError
-
-
-def brentq(*args: Any, **kwargs: Any) -> Any:
-    # SciPy is imported on first use: a plain solve that never integrates a line
-    # should not pay for scipy.optimize at start-up.
-    from scipy.optimize import brentq as _brentq
-
-    return _brentq(*args, **kwargs)
-
-
-def solve_ivp(*args: Any, **kwargs: Any) -> Any:
-    from scipy.integrate import solve_ivp as _solve_ivp  # on first use, as brentq
-
-    return _solve_ivp(*args, **kwargs)
-
 
 __all__ = ["ContactEpisode", "LineSimulation", "simulate_line"]
 
@@ -604,8 +590,7 @@ class _Line:
         n = self.n
 
         def add(fun: Any, direction: float, j: int, kind: str, level: float | None = None) -> None:
-            fun.terminal = True
-            fun.direction = direction
+            fun.direction = direction  # every event ends the segment
             funcs.append(fun)
             tags.append((j, kind, direction, level))
 
@@ -651,7 +636,7 @@ class _Line:
     ) -> tuple[float, int] | None:
         """The earliest overlap event that crossed its level and came back within one step.
 
-        ``solve_ivp`` compares the signs of an event function at the two ends of a
+        The integrator compares the signs of an event function at the two ends of a
         step, so a pair that passes a piece boundary and turns back inside one step
         goes unseen (and is integrated on the wrong piece). Every overlap is
         monotone between its turning points, so checking the step points and the
@@ -736,16 +721,14 @@ class _Line:
             rates = [s * (self.inv_m[j] + self.inv_m[j + 1]) for j, _, _, s in self._active]
             fastest = math.sqrt(max(rates, default=0.0))
             step = min(self.max_step, 0.05 * 2 * math.pi / fastest) if fastest else self.max_step
-            sol = solve_ivp(
+            sol = dop853(
                 self.rhs,
                 (t, t + self.max_time),
                 y,
-                method="DOP853",
                 events=funcs,
                 rtol=self.rtol,
                 atol=self.atol,
                 max_step=step,
-                dense_output=True,
             )
             if sol.status == -1:  # pragma: no cover - the right-hand side is bounded
                 raise ConvergenceError(f"integration failed at t = {t:g} s: {sol.message}")
@@ -916,7 +899,7 @@ def simulate_line(
     continues on the loading curve. While a pair sits on the rigid part of a
     drop (force between the unloading and the peak force) it moves as one
     body and carries the constraint force (simultaneous contacts).
-    ``scipy.integrate.solve_ivp`` (DOP853) between the events; free flight
+    DOP853 (:func:`crashrecon.core._ode.dop853`, as ``solve_ivp``'s) between the events; free flight
     (all faces apart) is advanced exactly.
 
     Numerics: between events every contact force is linear in the overlap
