@@ -39,6 +39,12 @@ print(json.dumps({"code": code, "modules": sorted(sys.modules)}), file=sys.stder
 
 
 def _modules_after(*args: str) -> tuple[int, set[str]]:
+    code, modules, _ = _run(*args)
+    return code, modules
+
+
+def _run(*args: str) -> tuple[int, set[str], str]:
+    """Exit code, the modules loaded and what was printed, of one command in a fresh process."""
     env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.run(
         [sys.executable, "-c", _PROBE, json.dumps(args)],
@@ -48,14 +54,16 @@ def _modules_after(*args: str) -> tuple[int, set[str]]:
         timeout=300,
     )
     report = json.loads(proc.stderr.strip().splitlines()[-1])
-    return report["code"], set(report["modules"])
+    return report["code"], set(report["modules"]), proc.stdout
 
 
 def _loaded(modules: set[str], name: str) -> bool:
     return name in modules or any(m.startswith(name + ".") for m in modules)
 
 
-@pytest.mark.parametrize("example", ["seed-s2-rear-end", "seed-s9-right-angle"])
+@pytest.mark.parametrize(
+    "example", ["seed-s2-rear-end", "seed-s7-two-cars", "seed-s9-right-angle"]
+)
 def test_a_plain_solve_imports_no_figures_no_dask_no_signal_processing(example):
     code, modules = _modules_after("solve", "--example", example)
     assert code == 0
@@ -66,6 +74,16 @@ def test_a_plain_solve_imports_no_figures_no_dask_no_signal_processing(example):
     adapters = {m for m in modules if m.startswith("crashrecon.analyses.")}
     assert "crashrecon.analyses.signals" not in adapters
     assert len(adapters) <= 3, adapters
+
+
+def test_the_spring_models_time_domain_check_runs_without_scipy():
+    # the check is shown (solve prints it), and core/_ode.py integrates it: no
+    # scipy.integrate (0.5–1 s to import) nor scipy.optimize on this path
+    code, modules, printed = _run("solve", "--example", "seed-s7-two-cars")
+    assert code == 0
+    checks = printed[printed.index("Checks") :]
+    assert " ok │ time-domain integration" in checks  # the check ran, and passed
+    assert not _loaded(modules, "scipy"), sorted(m for m in modules if m.startswith("scipy"))
 
 
 def test_listing_the_examples_validates_none():

@@ -56,7 +56,7 @@ METHOD_SPRING = """Every adjacent pair j in contact through its two crush spring
 $$ m_i ẍ_i = P_{i−1} − P_i,  P_j = P_j(x_j − x_{j+1} − gap_j) ≥ 0 (equal force on both faces)
 Loading curve to maximum compression (event ẋ_j − ẋ_{j+1} = 0), the drop to the unloading
 lines, unloading to separation (event: zero force), touch again when the deformed faces meet;
-integrated with solve_ivp (DOP853) between the events.
+integrated with DOP853 (Dormand–Prince 8th order) between the events.
 §8's limit: three equal cars at once — the middle one keeps its speed, each outer car meets it
 like a wall through c/2:
 $$ ω² = c/(2m),  a = Δv/ω,  E_0 = m Δv²/2,  lost (1 − k²) E_0 per impact"""

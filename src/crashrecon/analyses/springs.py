@@ -371,7 +371,7 @@ def _checks(spec, r, x, law1, law2) -> tuple[Check, ...]:
         )
         out.append(
             Check(
-                "time-domain integration (solve_ivp with events) agrees with the closed form",
+                "time-domain integration (DOP853 with events) agrees with the closed form",
                 ok,
                 v(ep.separation_time, "time"),
                 v(r.contact_duration, "time"),
