@@ -91,6 +91,25 @@ def test_listing_the_examples_validates_none():
     assert code == 0
     assert not {m for m in modules if m.startswith("crashrecon.analyses.")}
     assert not _loaded(modules, "scipy") and not _loaded(modules, "pint")
+    # nor builds a schema: the listing runs without typer's parsing (cli._PLAIN_COMMANDS)
+    assert not _loaded(modules, "pydantic")
+    assert "importlib.metadata" not in modules  # __version__ is looked up when printed
+
+
+def test_the_plain_listing_prints_what_the_typer_command_prints():
+    from typer.testing import CliRunner
+
+    from crashrecon.cli import app
+
+    code, _, printed = _run("examples")
+    res = CliRunner().invoke(app, ["examples"], terminal_width=100)
+    assert code == 0 and res.exit_code == 0
+    names = [line.split()[0] for line in printed.splitlines()[2:-1] if line.strip()]
+    assert names and all(name in res.output for name in names)
+    assert printed.splitlines()[-1] == res.output.splitlines()[-1]
+    # and --version still prints the version, looked up on first use
+    code, _, printed = _run("--version")
+    assert code == 0 and printed.strip() == f"crashrecon {crashrecon.__version__}"
 
 
 def test_the_type_table_names_the_module_of_every_registered_type():

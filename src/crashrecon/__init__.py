@@ -10,22 +10,30 @@ imports the planar core on first use, and ``import crashrecon`` imports
 neither numpy nor anything else heavy.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("crashrecon")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0+unknown"
-
 from crashrecon.errors import CrashReconError
 
 __all__ = ["CrashReconError", "__version__", "api"]
 
 
+def _version() -> str:
+    # on first use: importlib.metadata takes 20–30 ms to import, a third of what a
+    # command may take beyond numpy's import (issue 15), and only --version, --json
+    # and reports print the version
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("crashrecon")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0.0.0+unknown"
+
+
 def __getattr__(name: str):
-    """The names of :mod:`crashrecon.api` (and the module itself), imported on first use."""
+    """``__version__`` and the names of :mod:`crashrecon.api`, each made on first use."""
     import importlib
 
+    if name == "__version__":
+        globals()["__version__"] = value = _version()
+        return value
     if name == "api":
         return importlib.import_module("crashrecon.api")
     api = importlib.import_module("crashrecon.api")
@@ -37,4 +45,4 @@ def __getattr__(name: str):
 def __dir__() -> list[str]:
     from crashrecon.api import __all__ as public
 
-    return sorted({*globals(), *public})
+    return sorted({*globals(), "__version__", *public})

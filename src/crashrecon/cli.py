@@ -15,7 +15,6 @@ import typer
 from rich.console import Console
 from rich.table import Table as RichTable
 
-from crashrecon import __version__
 from crashrecon.errors import CrashReconError
 
 app = typer.Typer(
@@ -943,6 +942,8 @@ def list_stiffness(
 
 def _version_callback(value: bool) -> None:
     if value:
+        from crashrecon import __version__
+
         typer.echo(f"crashrecon {__version__}")
         raise typer.Exit()
 
@@ -999,6 +1000,12 @@ def _usage_message(exc: BaseException) -> str | None:
     return f"{text} (see `{path} --help`)"
 
 
+#: Commands given without any option, run without typer's parsing: typer 0.29 coerces
+#: the unset value of every --help flag through a pydantic TypeAdapter, which imports
+#: pydantic (~0.1 s) for a command that needs none. Same function, same output.
+_PLAIN_COMMANDS = {("examples",): list_examples}
+
+
 def main() -> None:
     """Console-script entry point: one-line errors, exit code 2 for bad input.
 
@@ -1011,7 +1018,8 @@ def main() -> None:
         _print_error("no command given; `crashrecon --help` lists the commands and options")
         sys.exit(2)
     try:
-        code = app(standalone_mode=False)
+        plain = _PLAIN_COMMANDS.get(tuple(sys.argv[1:]))
+        code = plain() if plain is not None else app(standalone_mode=False)
         if isinstance(code, int) and code:
             sys.exit(code)
     except typer.Exit as exc:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
-from crashrecon import __version__
 from crashrecon.case import (
     Case,
     analysis_type,
@@ -92,6 +91,8 @@ def iter_examples() -> Iterator[tuple[str, Case]]:
 
 def results_document(case: Case, outputs: list[AnalysisOutput]) -> dict[str, Any]:
     """The JSON document of ``crashrecon solve --json``: results in SI with the input echoed."""
+    from crashrecon import __version__
+
     return {
         "crashrecon_version": __version__,
         "units": "SI (m, s, kg, N, J, rad)",
