@@ -1000,6 +1000,22 @@ def _usage_message(exc: BaseException) -> str | None:
     return f"{text} (see `{path} --help`)"
 
 
+def _quick_start() -> None:
+    """Two start-up costs a command-line run need not pay (issue 15; ~60 ms of a solve).
+
+    pydantic scans the entry points of every installed distribution for plugins
+    when it builds its first model; the case models use none (an explicit
+    PYDANTIC_DISABLE_PLUGINS of the user's wins). And what is imported by now
+    (typer, rich, this module) lives until exit, so no garbage collection needs
+    to scan it again while the command imports and builds the rest.
+    """
+    import gc
+    import os
+
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")
+    gc.freeze()
+
+
 #: Commands given without any option, run without typer's parsing: typer 0.29 coerces
 #: the unset value of every --help flag through a pydantic TypeAdapter, which imports
 #: pydantic (~0.1 s) for a command that needs none. Same function, same output.
@@ -1014,6 +1030,7 @@ def main() -> None:
     written, and says so); 130 interrupted.
     """
     _quiet_numerics()
+    _quick_start()
     if len(sys.argv) <= 1:  # typer would print the whole help (to stdout) before raising
         _print_error("no command given; `crashrecon --help` lists the commands and options")
         sys.exit(2)
