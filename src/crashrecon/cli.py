@@ -15,7 +15,6 @@ import typer
 from rich.console import Console
 from rich.table import Table as RichTable
 
-from crashrecon import __version__
 from crashrecon.errors import CrashReconError
 
 app = typer.Typer(
@@ -943,6 +942,8 @@ def list_stiffness(
 
 def _version_callback(value: bool) -> None:
     if value:
+        from crashrecon import __version__
+
         typer.echo(f"crashrecon {__version__}")
         raise typer.Exit()
 
@@ -999,6 +1000,28 @@ def _usage_message(exc: BaseException) -> str | None:
     return f"{text} (see `{path} --help`)"
 
 
+def _quick_start() -> None:
+    """Two start-up costs a command-line run need not pay (issue 15; ~60 ms of a solve).
+
+    pydantic scans the entry points of every installed distribution for plugins
+    when it builds its first model; the case models use none (an explicit
+    PYDANTIC_DISABLE_PLUGINS of the user's wins). And what is imported by now
+    (typer, rich, this module) lives until exit, so no garbage collection needs
+    to scan it again while the command imports and builds the rest.
+    """
+    import gc
+    import os
+
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")
+    gc.freeze()
+
+
+#: Commands given without any option, run without typer's parsing: typer 0.29 coerces
+#: the unset value of every --help flag through a pydantic TypeAdapter, which imports
+#: pydantic (~0.1 s) for a command that needs none. Same function, same output.
+_PLAIN_COMMANDS = {("examples",): list_examples}
+
+
 def main() -> None:
     """Console-script entry point: one-line errors, exit code 2 for bad input.
 
@@ -1007,11 +1030,13 @@ def main() -> None:
     written, and says so); 130 interrupted.
     """
     _quiet_numerics()
+    _quick_start()
     if len(sys.argv) <= 1:  # typer would print the whole help (to stdout) before raising
         _print_error("no command given; `crashrecon --help` lists the commands and options")
         sys.exit(2)
     try:
-        code = app(standalone_mode=False)
+        plain = _PLAIN_COMMANDS.get(tuple(sys.argv[1:]))
+        code = plain() if plain is not None else app(standalone_mode=False)
         if isinstance(code, int) and code:
             sys.exit(code)
     except typer.Exit as exc:
