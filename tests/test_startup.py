@@ -46,6 +46,7 @@ def _modules_after(*args: str) -> tuple[int, set[str]]:
 def _run(*args: str) -> tuple[int, set[str], str]:
     """Exit code, the modules loaded and what was printed, of one command in a fresh process."""
     env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    env["COLUMNS"] = "100"  # the tables' width, whatever the terminal running the tests
     proc = subprocess.run(
         [sys.executable, "-c", _PROBE, json.dumps(args)],
         capture_output=True,
@@ -101,12 +102,11 @@ def test_the_plain_listing_prints_what_the_typer_command_prints():
 
     from crashrecon.cli import app
 
-    code, _, printed = _run("examples")
-    res = CliRunner().invoke(app, ["examples"], terminal_width=100)
+    code, _, printed = _run("examples")  # at COLUMNS=100
+    res = CliRunner().invoke(app, ["examples"], terminal_width=100, env={"COLUMNS": "100"})
     assert code == 0 and res.exit_code == 0
-    names = [line.split()[0] for line in printed.splitlines()[2:-1] if line.strip()]
-    assert names and all(name in res.output for name in names)
-    assert printed.splitlines()[-1] == res.output.splitlines()[-1]
+    assert "seed-s7-two-cars" in printed
+    assert printed == res.output
     # and --version still prints the version, looked up on first use
     code, _, printed = _run("--version")
     assert code == 0 and printed.strip() == f"crashrecon {crashrecon.__version__}"
@@ -158,3 +158,40 @@ def test_units_outside_the_table_still_go_to_pint():
         units.parse_quantity("1e400 kg", "mass")
     with pytest.raises(crashrecon.errors.UnitError, match="not a speed"):
         units.parse_quantity("3 kg", "speed")
+
+
+def test_main_called_from_python_leaves_the_process_as_it_was(monkeypatch, capsys):
+    # the CLI's start-up shortcuts (gc.freeze, PYDANTIC_DISABLE_PLUGINS) are undone on return
+    import gc
+
+    from crashrecon import cli
+
+    monkeypatch.delenv("PYDANTIC_DISABLE_PLUGINS", raising=False)
+    monkeypatch.setattr(sys, "argv", ["crashrecon", "--version"])
+    frozen = gc.get_freeze_count()
+    seen = {}
+    real = cli._main
+
+    def spy() -> None:  # inside main: the shortcuts are on
+        seen["env"] = os.environ.get("PYDANTIC_DISABLE_PLUGINS")
+        seen["frozen"] = gc.get_freeze_count()
+        real()
+
+    monkeypatch.setattr(cli, "_main", spy)
+
+    def run() -> object:
+        try:
+            cli.main()
+        except SystemExit as exc:
+            return exc.code
+        return 0
+
+    assert run() in (0, None)
+    assert seen["env"] == "1" and seen["frozen"] > frozen
+    assert "PYDANTIC_DISABLE_PLUGINS" not in os.environ
+    assert gc.get_freeze_count() == frozen
+    assert capsys.readouterr().out.strip() == f"crashrecon {crashrecon.__version__}"
+    # a value the user set stays as it was
+    monkeypatch.setenv("PYDANTIC_DISABLE_PLUGINS", "0")
+    assert run() in (0, None)
+    assert os.environ["PYDANTIC_DISABLE_PLUGINS"] == "0"

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
@@ -1000,7 +1001,7 @@ def _usage_message(exc: BaseException) -> str | None:
     return f"{text} (see `{path} --help`)"
 
 
-def _quick_start() -> None:
+def _quick_start() -> Callable[[], None]:
     """Two start-up costs a command-line run need not pay (issue 15; ~60 ms of a solve).
 
     pydantic scans the entry points of every installed distribution for plugins
@@ -1008,12 +1009,26 @@ def _quick_start() -> None:
     PYDANTIC_DISABLE_PLUGINS of the user's wins). And what is imported by now
     (typer, rich, this module) lives until exit, so no garbage collection needs
     to scan it again while the command imports and builds the rest.
+
+    Returns the undo, which :func:`main` calls when it returns or exits: called
+    from Python (a script, a test), it leaves the process as it found it — the
+    collector sees every object again and the environment (which later child
+    processes inherit) loses the variable it did not have.
     """
     import gc
     import os
 
-    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")
+    ours = "PYDANTIC_DISABLE_PLUGINS" not in os.environ
+    if ours:
+        os.environ["PYDANTIC_DISABLE_PLUGINS"] = "1"
     gc.freeze()
+
+    def undo() -> None:
+        gc.unfreeze()
+        if ours:
+            os.environ.pop("PYDANTIC_DISABLE_PLUGINS", None)
+
+    return undo
 
 
 #: Commands given without any option, run without typer's parsing: typer 0.29 coerces
@@ -1030,7 +1045,14 @@ def main() -> None:
     written, and says so); 130 interrupted.
     """
     _quiet_numerics()
-    _quick_start()
+    undo = _quick_start()
+    try:
+        _main()
+    finally:
+        undo()
+
+
+def _main() -> None:
     if len(sys.argv) <= 1:  # typer would print the whole help (to stdout) before raising
         _print_error("no command given; `crashrecon --help` lists the commands and options")
         sys.exit(2)
