@@ -40,6 +40,7 @@ import platform
 import resource
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -713,8 +714,14 @@ def _time_statistics() -> list[float]:
     total = [0.0]
     depth = [0]
 
+    main = threading.main_thread()
+
     def timed(fn: Callable[..., Any]) -> Callable[..., Any]:
         def wrapper(*args: Any, **kwargs: Any) -> Any:
+            # the main thread's wall time only: the core's threads reduce outputs while
+            # the main thread waits inside a call that is timed already
+            if threading.current_thread() is not main:
+                return fn(*args, **kwargs)
             depth[0] += 1
             t = time.perf_counter()
             try:

@@ -258,6 +258,22 @@ def test_contact_functions_run_on_arrays_as_on_numbers_and_match_the_impulse_res
             x1[i], y1[i], x2[i], y2[i], one[0], one[1], np.sin(theta[i]), np.cos(theta[i]), fixed2
         )
         assert nrm[:2] == pytest.approx((normal[0][i], normal[1][i]), rel=1e-15)
+
+    # w is the rate of change of the two material points at C: x_i + v_i t + R(ω_i t) r_i
+    # differentiated numerically at t = 0 (central difference, exact for the rotation to h²)
+    def point(t, x, y, vx, vy, w, rx, ry):
+        c, s_ = np.cos(w * t), np.sin(w * t)
+        return x + vx * t + c * rx - s_ * ry, y + vy * t + s_ * rx + c * ry
+
+    h = 1e-6
+    r1x, r1y, r2x, r2y = kin[:4]
+    p1 = [point(t, x1, y1, vx1, vy1, w1, r1x, r1y) for t in (h, -h)]
+    p2 = [point(t, x2, y2, vx2, vy2, w2, r2x, r2y) for t in (h, -h)]
+    if fixed2:  # an obstacle moves with its velocity and does not turn
+        p2 = [(cx + vx2 * t, cy + vy2 * t) for t in (h, -h)]
+    for axis, w_axis in ((0, kin[4]), (1, kin[5])):
+        rate = (p1[0][axis] - p1[1][axis] - (p2[0][axis] - p2[1][axis])) / (2 * h)
+        np.testing.assert_allclose(w_axis, rate, rtol=1e-6, atol=1e-6)
     # the normal: unit, perpendicular to the tangent (cos θ, sin θ), pointing to body 2
     nx, ny, degenerate = normal
     assert not np.any(degenerate)
@@ -265,9 +281,16 @@ def test_contact_functions_run_on_arrays_as_on_numbers_and_match_the_impulse_res
     np.testing.assert_allclose(nx * np.cos(theta) + ny * np.sin(theta), 0.0, atol=1e-14)
     towards = (cx - x1, cy - y1) if fixed2 else (x2 - x1, y2 - y1)
     assert np.all(nx * towards[0] + ny * towards[1] > 0)
+    # a plane through both reference points does not separate the bodies: flagged per sample
+    ref = (cx, cy) if fixed2 else (x2, y2)
+    along = np.arctan2(ref[1] - y1, ref[0] - x1)
+    along = np.where(np.arange(n) % 2 == 0, along, theta)  # every other sample
+    flagged = k.contact_normal(
+        x1, y1, x2, y2, kin[0], kin[1], np.sin(along), np.cos(along), fixed2
+    )
+    np.testing.assert_array_equal(flagged[2], np.arange(n) % 2 == 0)
     # K P = −Δw: a unit impulse P on body 2 (−P on body 1) changes the relative velocity
     # of the contact points by −K P (rigid bodies: Δv = ±P/m, Δω = ±(r × P)/J)
-    r1x, r1y, r2x, r2y = kin[:4]
     for px, py in ((1.0, 0.0), (0.0, 1.0), (0.6, -0.8)):
         dvx1, dvy1, dw1 = -px / m1, -py / m1, -(r1x * py - r1y * px) / j1
         dvx2, dvy2, dw2 = px / m2, py / m2, (r2x * py - r2y * px) / j2

@@ -156,6 +156,15 @@ def test_seed_s10_oblique_paper_method_converges():
     np.testing.assert_allclose(short.impact.vehicle1.velocity_after, full.vehicle1.velocity_after)
     with pytest.raises(InputError, match="max_iterations"):
         planar_paper.impact_paper(car1, car2, c, 0.0, max_iterations=0)
+    # a reporting plane through both c.g.s does not separate the bodies: the same error
+    # as planar.impact's, with its check and the mask of the samples
+    through = float(np.arctan2(-1.6, 2.9))
+    with pytest.raises(InputError, match="contact plane runs through both") as paper_err:
+        planar_paper.impact_paper(car1, car2, c, 0.0, contact_plane_angle=[a2, through])
+    with pytest.raises(InputError, match="contact plane runs through both") as impact_err:
+        planar.impact(car1, car2, c, [a2, through])
+    assert paper_err.value.check == impact_err.value.check == "contact_plane"
+    np.testing.assert_array_equal(paper_err.value.mask, [False, True])
 
 
 # --------------------------------------------------------------------------- random impacts

@@ -407,3 +407,21 @@ def test_the_kernels_are_cached_on_disk():
     # cache=True: a second interpreter loads them instead of compiling again
     for kernel in (_runout_kernels._advance_kernel, _runout_kernels._law_work_kernel):
         assert kernel.stats.cache_path, kernel
+
+
+def test_the_round_trip_runs_the_rotational_share_out_too_and_past_a_moving_end():
+    # one level locked-wheel slide: deceleration μ g, so from rest at the end the path
+    # is L, and from an end speed v_e the forward run-out goes L + v_e²/(2 μ g) to rest
+    mu, length, m = 0.7, 12.0, 1200.0
+    seg = runout.PathSegment(length, mu, locked_fraction=1.0)
+    # yawing: the energy M/2 (v² + i² ω²) runs out over the same path
+    spun = runout.speed_from_runout(m, seg, yaw_rate=1.5, radius_of_gyration=1.2, round_trip=True)
+    np.testing.assert_allclose(spun.round_trip_distance, length, rtol=1e-12)
+    np.testing.assert_allclose(
+        spun.initial_speed**2 + (1.2 * 1.5) ** 2, 2 * mu * G * length, rtol=1e-12
+    )
+    moving = runout.speed_from_runout(m, seg, end_speed=5.0, round_trip=True)
+    np.testing.assert_allclose(
+        moving.round_trip_distance, length + 5.0**2 / (2 * mu * G), rtol=1e-12
+    )
+    assert runout.speed_from_runout(m, seg).round_trip_distance is None

@@ -527,3 +527,30 @@ def test_nominal_values_are_the_distributions_own(centre, width, family):
         family, float(f.mean())
     )
     assert d.nominal == pytest.approx(expected, rel=1e-12, abs=1e-9 * width)
+
+
+def test_statistics_are_the_same_reduced_on_one_thread_or_two(monkeypatch):
+    # a chunk's outputs (and the pilot's stream starts) are reduced on the core's
+    # threads: the statistics must not depend on how many, nor errors get lost
+    import crashrecon._mc_stream as stream_module
+    from crashrecon.core import _threads
+
+    case = _case(k="{uniform: {low: 0.1, high: 0.3}}")
+    runs = {}
+    for n_threads in (1, 2):
+        monkeypatch.setattr(_threads, "get_threads", lambda n=n_threads: n)
+        runs[n_threads] = run_monte_carlo(
+            case, 60_000, seed=4, chunk_size=7_000, keep_samples="listed"
+        )
+    assert runs[1].stats == runs[2].stats and len(runs[1].stats) > 10
+    assert runs[1].input_stats == runs[2].input_stats
+
+    def broken(self, values):
+        raise RuntimeError("reduction failed")
+
+    for name in ("reduce", "start"):
+        target = stream_module._Plan if name == "reduce" else stream_module._Stream
+        with monkeypatch.context() as m:
+            m.setattr(target, name, broken)
+            with pytest.raises(RuntimeError, match="reduction failed"):
+                run_monte_carlo(case, 30_000, seed=4, chunk_size=7_000, sensitivity=None)

@@ -409,7 +409,7 @@ class _Run:
     paper_segments: tuple[runout.PathSegment, ...]
     time: Any
     initial_speed: Any
-    round_trip: Any
+    round_trip_distance: Any
     impact_energy: Any
     impact_speed: Any
     end_speed: Any
@@ -808,14 +808,14 @@ class RunoutEnergyBalanceAdapter(Adapter):
             path = bal.work.distance
             # the vehicle leaves the path where it ends at a speed: nothing to compare
             ends = (np.asarray(run.end_speed) > 0) | (
-                np.abs(run.round_trip - path) <= 1e-6 * np.maximum(path, 1e-9)
+                np.abs(run.round_trip_distance - path) <= 1e-6 * np.maximum(path, 1e-9)
             )
             checks.append(
                 Check(
                     f"{run.name}: forward run-out from the backward speed ends at the rest "
                     "position",
                     ends,  # per draw under Monte Carlo
-                    v(run.round_trip, "length"),
+                    v(run.round_trip_distance, "length"),
                     v(path, "length"),
                     "1e-6 relative",
                 )

@@ -677,9 +677,11 @@ class RunoutSpeed(Result):
         Itemised work of the resistances, J.
     round_trip_distance
         With ``round_trip=True``: the distance the forward run-out
-        (:func:`runout_distance`) from this energy covers on the same path, m.
-        It equals the path's length (``Σ L``) where the two integrations agree:
-        a check of the backward solution, not a second result. Else ``None``.
+        (:func:`runout_distance`) from this energy covers on the same path (its
+        last surface continued to rest), m. Where the path ends at rest
+        (``end_speed = 0``) it equals the path's length ``Σ L`` when the two
+        integrations agree: a check of the backward solution, not a second
+        result; with ``end_speed > 0`` it is longer. Else ``None``.
     """
 
     initial_speed: Array
