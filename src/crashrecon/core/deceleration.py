@@ -39,7 +39,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
 
 from crashrecon.core._inputs import Array, flat, shape_of, store
 from crashrecon.core._inputs import finite as _finite
@@ -717,6 +716,10 @@ def integrate_laws(
     ConvergenceError
         The integrator failed or no event was reached.
     """
+    # here, not at the top: importing scipy.integrate takes 0.3–1 s, and a run-out
+    # solve needs this history only for its figures
+    from scipy.integrate import solve_ivp
+
     laws = _check_laws(laws, open_end=True)
     v0 = _nonnegative(initial_speed, "initial_speed", "m/s")
     if v0.ndim or any(np.ndim(x) for law in laws for x in law._params()):

@@ -59,7 +59,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 from crashrecon.core._checks import check_nonnegative, check_positive
 from crashrecon.core._inputs import Array
@@ -895,6 +894,8 @@ def speed_for_distance(
         hi *= 2.0
     else:  # pragma: no cover
         raise ConvergenceError("could not bracket the initial speed")
+    from scipy.optimize import brentq  # here: scipy.optimize takes ~0.3 s to import
+
     return float(brentq(miss, 0.0, hi, xtol=xtol, rtol=1e-12))
 
 
@@ -943,4 +944,6 @@ def friction_scale_for_distance(
         hi *= 2.0
     else:  # pragma: no cover
         raise ConvergenceError("could not bracket the friction factor")
+    from scipy.optimize import brentq  # here: scipy.optimize takes ~0.3 s to import
+
     return float(brentq(miss, 0.0, hi, xtol=xtol, rtol=1e-12))
