@@ -118,6 +118,38 @@ def _shown(value: Array, target: tuple[int, ...]) -> Array:
     return np.broadcast_to(value, target)
 
 
+def _build_one(
+    full: dict[str, Any],
+    fixed2: bool,
+    k: np.float64,
+    mu: np.float64,
+    body1: PlanarBody,
+    body2: PlanarBody,
+    impact_point: Array,
+) -> PlanarImpact:
+    """The result of one impact from its final outputs (numbers, ``(2,)`` arrays)."""
+    point = _shown(impact_point, (2,))
+    impulse = full["impulse"]
+
+    def vehicle(p: str, body: PlanarBody) -> VehicleImpact:
+        kw = {f: full[key] for f, key, _ in _PLAN[p]}
+        kw["velocity_before"] = _shown(body.velocity, (2,))
+        kw["yaw_rate_before"] = _shown(body.yaw_rate, ())
+        kw["impulse_point"] = point
+        if p == "2.":
+            kw["impulse"] = impulse
+        return fast_new(VehicleImpact, kw)  # type: ignore[no-any-return]
+
+    kw = {f: full[key] for f, key, _ in _SYSTEM_PLAN}
+    kw["vehicle1"] = vehicle("1.", body1)
+    kw["vehicle2"] = None if fixed2 else vehicle("2.", body2)
+    kw["impact_point"] = point
+    kw["impulse"] = impulse
+    kw["restitution"] = k
+    kw["friction"] = mu
+    return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
+
+
 def _build(
     full: dict[str, Any],
     fixed2: bool,
@@ -131,25 +163,7 @@ def _build(
     one = shape == ()
     if one and not any(type(v) is tuple for v in full.values()):
         # One impact: the outputs are final as they are.
-        def vehicle1(p: str, body: PlanarBody) -> VehicleImpact:
-            kw = {f: full[key] for f, key, _ in _PLAN[p]}
-            kw["velocity_before"] = _shown(body.velocity, (2,))
-            kw["yaw_rate_before"] = _shown(body.yaw_rate, ())
-            kw["impulse_point"] = point
-            if p == "2.":
-                kw["impulse"] = impulse
-            return fast_new(VehicleImpact, kw)  # type: ignore[no-any-return]
-
-        point = _shown(impact_point, (2,))
-        impulse = full["impulse"]
-        kw = {f: full[key] for f, key, _ in _SYSTEM_PLAN}
-        kw["vehicle1"] = vehicle1("1.", body1)
-        kw["vehicle2"] = None if fixed2 else vehicle1("2.", body2)
-        kw["impact_point"] = point
-        kw["impulse"] = impulse
-        kw["restitution"] = _shown(k, ())
-        kw["friction"] = _shown(mu, ())
-        return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
+        return _build_one(full, fixed2, _shown(k, ()), _shown(mu, ()), body1, body2, impact_point)
     get = _getter(full, shape, (*range(1, len(shape) + 1), 0))
 
     # One read-only array wherever an output restates an input or another output.

@@ -317,27 +317,37 @@ def _solve_one(
     full: bool,
     layout: list[tuple[str, int, bool]],
 ) -> dict[str, Any]:
-    """One sample, by the Python functions themselves."""
-    vals = [float(a[key]) for key in IMPULSE_KEYS]
-    theta = vals[16]
-    s = _k.impulse(*vals[:16], math.sin(theta), math.cos(theta), *vals[17:], fixed2, mode, energy)
+    """One sample of ``_prepare``'s (checked, 0-d) arrays: :func:`one` on their floats."""
+    x = [float(a[key]) for key in IMPULSE_KEYS]
+    return one(x, float(a["a_heading"]), float(a["b_heading"]), fixed2, mode, energy, full)
+
+
+def one(
+    x: list[float], h1: float, h2: float, fixed2: bool, mode: int, energy: bool, full: bool
+) -> dict[str, Any]:
+    """One sample, by the Python functions themselves (the outputs of :func:`solve`).
+
+    ``x``: the checked inputs as floats in the order of :data:`IMPULSE_KEYS`;
+    ``h1``, ``h2``: the headings (read by the full outputs only). Numbers are
+    numpy float64 scalars, vectors ``(2,)`` rows of one array.
+    """
+    theta = x[16]
+    s = _k.impulse(*x[:16], math.sin(theta), math.cos(theta), *x[17:], fixed2, mode, energy)
     if s[0]:
-        value = vals[16] if s[0] == 1.0 else s[1]
+        value = theta if s[0] == 1.0 else s[1]
         raise make_error(int(s[0]), value, np.asarray(True), 0, fixed2)
-    body = vals[:14]
     if full:
-        h1, h2 = float(a["a_heading"]), float(a["b_heading"])
-        b = [*body[:4], math.cos(h1), math.sin(h1), *body[4:11], math.cos(h2), math.sin(h2)]
-        b += body[11:14]
+        b = [*x[:4], math.cos(h1), math.sin(h1), *x[4:11], math.cos(h2), math.sin(h2)]
+        b += x[11:14]
         r = [0.0] * (_k.FULL_SIZE + 3)
         _k.outputs(
-            *b, vals[14], vals[15], fixed2, s[2], s[3], s[9], s[10], 1.0 + vals[17], s[11],
+            *b, x[14], x[15], fixed2, s[2], s[3], s[9], s[10], 1.0 + x[17], s[11],
             s[12], False, 0.0, 0.0, r, 0, 1,
         )  # fmt: skip
         size = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
     else:
         r = [0.0] * _k.VELOCITY_SIZE
-        _k.velocities(*body, vals[14], vals[15], fixed2, *s[2:11], r, 0, 1)
+        _k.velocities(*x[:16], fixed2, *s[2:11], r, 0, 1)
         size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
     (vector_names, vector_rows), (names, rows) = _ONE_LAYOUT[full, size]
     values = np.array(r)

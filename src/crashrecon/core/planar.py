@@ -202,6 +202,7 @@ from crashrecon.core._new import fast_new
 from crashrecon.core._planar_blocks import (
     _block_shape,
     _build,
+    _build_one,
 )
 from crashrecon.core._result import Result
 from crashrecon.core.constants import STANDARD_GRAVITY
@@ -344,6 +345,124 @@ def _prepare(
     return fixed2, arrays, shape, k, mu, c
 
 
+# --------------------------------------------------------------------------- one impact
+
+_INF = float("inf")
+
+
+def _number(value: Any) -> float | None:
+    """``value`` as a float where it is one number (a float, an int, a 0-d float64 array).
+
+    Anything else (arrays, other types, huge ints) is None: :func:`_prepare` takes it.
+    """
+    t = type(value)
+    if t is float or t is np.float64:
+        return float(value)
+    if t is np.ndarray and value.dtype == np.float64 and value.ndim == 0:
+        return value.item()  # type: ignore[no-any-return]
+    if t is int and -(2**53) <= value <= 2**53:
+        return float(value)
+    return None
+
+
+def _point(value: Any) -> Array | None:
+    """One impact point as a ``(2,)`` float array (the caller's own, if it is one), else None."""
+    if type(value) is np.ndarray:
+        return value if value.dtype == np.float64 and value.shape == (2,) else None
+    if type(value) in (tuple, list) and len(value) == 2:
+        x, y = _number(value[0]), _number(value[1])
+        if x is not None and y is not None:
+            return np.array((x, y))
+    return None
+
+
+def _body_floats(body: PlanarBody, cx: float, cy: float) -> list[float] | None:
+    """``(m, J, x, y, heading, vx, vy, ω)`` of a body of one sample, else None.
+
+    A :class:`PlanarBody` checked its values when it was built; an obstacle
+    without a position sits at the impact point (as in :func:`_components`).
+    """
+    m, j, p, h, v, w = (
+        body.mass, body.yaw_inertia, body.position, body.heading, body.velocity, body.yaw_rate,
+    )  # fmt: skip
+    if m.ndim or j.ndim or h.ndim or w.ndim or v.shape != (2,):
+        return None
+    if p is None:
+        x, y = cx, cy
+    elif p.shape == (2,):
+        x, y = p.tolist()
+    else:
+        return None
+    vx, vy = v.tolist()
+    return [m.item(), j.item(), x, y, h.item(), vx, vy, w.item()]
+
+
+def _one(
+    body1: Any,
+    body2: Any,
+    impact_point: Any,
+    contact_plane_angle: Any,
+    restitution: Any,
+    friction: Any,
+    restitution_model: Any,
+    impulse_ratio: Any,
+    impulse_ratio_of_critical: Any,
+    tangential_restitution: Any,
+) -> tuple[list[float], float, float, bool, int, bool, Array] | None:
+    """The kernel's inputs of one impact whose every input is one valid number, else None.
+
+    Returns ``(x, h1, h2, fixed2, mode, energy, c)``: the floats of
+    :data:`_planar_solve.IMPULSE_KEYS`, the headings, the kernel's options
+    and the impact point. Float comparisons check what :func:`_prepare`
+    checks with numpy (a few µs each); an input that is not one number, or
+    any value they refuse, gives None, and :func:`_prepare` then checks the
+    inputs again and raises its error — one source for every message.
+    """
+    if not (isinstance(body1, PlanarBody) and isinstance(body2, PlanarBody)) or body1.is_fixed:
+        return None
+    c = _point(impact_point)
+    k = _number(restitution)
+    mu = _number(friction)
+    theta = _number(contact_plane_angle)
+    if c is None or k is None or mu is None or theta is None:
+        return None
+    cx, cy = c.tolist()
+    # Ranges as _prepare's checks (NaN fails every comparison).
+    if not (0.0 <= k <= 1.0 and mu >= 0.0 and -_INF < theta < _INF):
+        return None
+    if not (-_INF < cx < _INF and -_INF < cy < _INF):
+        return None
+    rho, ratio, mode = 1.0, 0.0, 0
+    if restitution_model == "brach":
+        e_t = 0.0 if tangential_restitution is None else _number(tangential_restitution)
+        if e_t is None or not -1.0 <= e_t <= 1.0:
+            return None
+        rho = (1.0 + e_t) / (1.0 + k)
+    elif restitution_model != "kudlich_slibar" or tangential_restitution is not None:
+        return None
+    if impulse_ratio is not None:
+        if impulse_ratio_of_critical is not None:
+            return None
+        r = _number(impulse_ratio)
+        if r is None or not -_INF < r < _INF:
+            return None
+        ratio, mode = r, 1
+    elif impulse_ratio_of_critical is not None:
+        r = _number(impulse_ratio_of_critical)
+        if r is None or not 0.0 <= r < _INF:
+            return None
+        ratio, mode = r, 2
+    a = _body_floats(body1, cx, cy)
+    fixed2 = body2.is_fixed
+    b = _body_floats(body2, cx, cy)
+    if a is None or b is None:
+        return None
+    x = [*a[:4], *a[5:], *b[:4], *b[5:], cx, cy, theta, k, mu, rho, ratio]
+    # Kudlich–Slibar's own impulse never creates energy; the others need not.
+    energy = restitution_model == "brach" or mode != 0
+    return x, a[4], b[4], fixed2, mode, energy, c
+
+
 def impact(
     body1: PlanarBody,
     body2: PlanarBody,
@@ -443,11 +562,16 @@ def impact(
     >>> print(np.round(r.vehicle1.velocity_after, 2), round(float(r.vehicle1.yaw_rate_after), 2))
     [ 6.   -1.83] -2.17
     """
-    fixed2, arrays, shape, k, mu, c = _prepare(
+    inputs = (
         body1, body2, impact_point, contact_plane_angle, restitution, friction,
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
-
+    one = _one(*inputs)
+    if one is not None:  # one impact of valid numbers: the kernel's Python functions
+        x, h1, h2, fixed2, mode, energy, c = one
+        full = _planar_solve.one(x, h1, h2, fixed2, mode, energy, True)
+        return _build_one(full, fixed2, np.float64(x[17]), np.float64(x[18]), body1, body2, c)
+    fixed2, arrays, shape, k, mu, c = _prepare(*inputs)
     full = _planar_solve.solve(arrays, shape, fixed2, True, BLOCK_SIZE)
     return _build(full, fixed2, k, mu, shape, body1, body2, c)
 
@@ -509,12 +633,18 @@ def impact_velocities(
     -------
     PlanarImpactVelocities
     """
-    fixed2, arrays, shape, _, _, _ = _prepare(
+    inputs = (
         body1, body2, impact_point, contact_plane_angle, restitution, friction,
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
-
-    full = _planar_solve.solve(arrays, shape, fixed2, False, BLOCK_SIZE)
+    one = _one(*inputs)
+    if one is not None:  # one impact of valid numbers: the kernel's Python functions
+        x, h1, h2, fixed2, mode, energy, _ = one
+        full = _planar_solve.one(x, h1, h2, fixed2, mode, energy, False)
+        shape: tuple[int, ...] = ()
+    else:
+        fixed2, arrays, shape, _, _, _ = _prepare(*inputs)
+        full = _planar_solve.solve(arrays, shape, fixed2, False, BLOCK_SIZE)
 
     if shape != ():  # vectors (2, *shape) → (*shape, 2) views
         for name in ("velocity1_after", "velocity2_after", "impulse"):
