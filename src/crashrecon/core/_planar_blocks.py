@@ -118,8 +118,43 @@ def _shown(value: Array, target: tuple[int, ...]) -> Array:
     return np.broadcast_to(value, target)
 
 
+def _one_rows(plans: tuple[tuple[tuple[str, str, bool], ...], ...]) -> tuple[Any, ...]:
+    """Where :func:`_build_one` finds each result's fields in :func:`_planar_solve.one`'s floats.
+
+    Per result: ``(vector fields, number fields)``; then the rows of all the
+    vectors, as one ``(n, 2)`` index array, and of all the numbers, in that order.
+    """
+    at = {name: row for name, row, _ in _planar_solve._FULL_LAYOUT}
+    names, vector_rows, rows = [], [], []
+    for plan in plans:
+        kept = [(f, key, vector) for f, key, vector in plan if key in at]
+        names.append(
+            (tuple(f for f, _, v in kept if v), tuple(f for f, _, v in kept if not v))
+        )
+        vector_rows += [[at[key], at[key] + 1] for _, key, v in kept if v]
+        rows += [at[key] for _, key, v in kept if not v]
+    return (*names, np.array(vector_rows), np.array(rows))
+
+
+#: :func:`_one_rows` of the system, vehicle 1 and vehicle 2, and against an obstacle.
+_ONE_ROWS = {
+    False: _one_rows(((("impulse", "impulse", True), *_SYSTEM_PLAN), _PLAN["1."], _PLAN["2."])),
+    True: _one_rows(((("impulse", "impulse", True), *_SYSTEM_PLAN), _PLAN["1."])),
+}
+_SLIDING, _CLOCK1, _CLOCK2 = (
+    _planar_solve._k.FULL_SIZE, _planar_solve._k.FULL_SIZE + 1, _planar_solve._k.FULL_SIZE + 2,
+)  # fmt: skip
+
+
+def _read_only(value: Array) -> Array:
+    """A read-only view of an input array, shown as an output."""
+    view = value.view()
+    view.flags.writeable = False
+    return view
+
+
 def _build_one(
-    full: dict[str, Any],
+    r: list[float],
     fixed2: bool,
     k: np.float64,
     mu: np.float64,
@@ -127,24 +162,40 @@ def _build_one(
     body2: PlanarBody,
     impact_point: Array,
 ) -> PlanarImpact:
-    """The result of one impact from its final outputs (numbers, ``(2,)`` arrays)."""
-    point = _shown(impact_point, (2,))
-    impulse = full["impulse"]
+    """The result of one impact from :func:`_planar_solve.one`'s floats ``r``.
 
-    def vehicle(p: str, body: PlanarBody) -> VehicleImpact:
-        kw = {f: full[key] for f, key, _ in _PLAN[p]}
-        kw["velocity_before"] = _shown(body.velocity, (2,))
-        kw["yaw_rate_before"] = _shown(body.yaw_rate, ())
-        kw["impulse_point"] = point
-        if p == "2.":
-            kw["impulse"] = impulse
-        return fast_new(VehicleImpact, kw)  # type: ignore[no-any-return]
+    Numbers become numpy float64 scalars, vectors ``(2,)`` rows of one array
+    (two fancy indexings of one array of ``r``); ``impact_point`` is the
+    checked ``(2,)`` array, ``k`` and ``mu`` numbers.
+    """
+    plans = _ONE_ROWS[fixed2]
+    values = np.array(r)
+    vectors = iter(values[plans[-2]])
+    numbers = iter(values[plans[-1]])
+    point = _read_only(impact_point)
 
-    kw = {f: full[key] for f, key, _ in _SYSTEM_PLAN}
-    kw["vehicle1"] = vehicle("1.", body1)
-    kw["vehicle2"] = None if fixed2 else vehicle("2.", body2)
+    def fields(names: tuple[tuple[str, ...], tuple[str, ...]]) -> dict[str, Any]:
+        # zip takes a name first: each call takes exactly its own items of the iterators.
+        kw = dict(zip(names[0], vectors))
+        kw.update(zip(names[1], numbers))
+        return kw
+
+    kw = fields(plans[0])
+    impulse = kw["impulse"]
+
+    def vehicle(names: Any, body: PlanarBody, clock: float) -> VehicleImpact:
+        v = fields(names)
+        v["velocity_before"] = _read_only(body.velocity)
+        v["yaw_rate_before"] = body.yaw_rate[()]
+        v["impulse_point"] = point
+        v["pdof_clock"] = np.int64(clock)
+        v.setdefault("impulse", impulse)  # vehicle 2's is the system's
+        return fast_new(VehicleImpact, v)  # type: ignore[no-any-return]
+
+    kw["sliding"] = np.bool_(r[_SLIDING] != 0.0)
+    kw["vehicle1"] = vehicle(plans[1], body1, r[_CLOCK1])
+    kw["vehicle2"] = None if fixed2 else vehicle(plans[2], body2, r[_CLOCK2])
     kw["impact_point"] = point
-    kw["impulse"] = impulse
     kw["restitution"] = k
     kw["friction"] = mu
     return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
@@ -161,9 +212,6 @@ def _build(
     impact_point: Array,
 ) -> PlanarImpact:
     one = shape == ()
-    if one and not any(type(v) is tuple for v in full.values()):
-        # One impact: the outputs are final as they are.
-        return _build_one(full, fixed2, _shown(k, ()), _shown(mu, ()), body1, body2, impact_point)
     get = _getter(full, shape, (*range(1, len(shape) + 1), 0))
 
     # One read-only array wherever an output restates an input or another output.

@@ -53,26 +53,28 @@ _FULL_LAYOUT = _layout(_k.FULL_FIELDS)
 _VELOCITY_LAYOUT = _layout(_k.VELOCITY_FIELDS)
 
 
-def _split(layout: list[tuple[str, int, bool]], size: int) -> tuple[Any, Any]:
+def _rows(layout: list[tuple[str, int, bool]], size: int) -> tuple[Any, Any]:
     """``((names, rows), (names, rows))`` of the vectors and the numbers in rows ``< size``.
 
     The vectors' rows as an ``(n, 2)`` index array, the numbers' as an index vector.
     """
     kept = [(name, row, vector) for name, row, vector in layout if row < size]
-    vectors = [name for name, _, vector in kept if vector]
+    vectors = tuple(name for name, _, vector in kept if vector)
     vector_rows = np.array([[row, row + 1] for _, row, vector in kept if vector])
-    scalars = [name for name, _, vector in kept if not vector]
+    scalars = tuple(name for name, _, vector in kept if not vector)
     rows = np.array([row for _, row, vector in kept if not vector])
     return (vectors, vector_rows), (scalars, rows)
 
 
-#: One impact's results: the vectors, made as rows of one array, and the numbers.
-_ONE_LAYOUT = {
-    (True, _k.FULL_SIZE): _split(_FULL_LAYOUT, _k.FULL_SIZE),
-    (True, _k.FULL_SIZE_FIXED): _split(_FULL_LAYOUT, _k.FULL_SIZE_FIXED),
-    (False, _k.VELOCITY_SIZE): _split(_VELOCITY_LAYOUT, _k.VELOCITY_SIZE),
-    (False, _k.VELOCITY_SIZE_FIXED): _split(_VELOCITY_LAYOUT, _k.VELOCITY_SIZE_FIXED),
+#: One impact's velocities (:func:`one_velocities`), by ``fixed2``.
+_ONE_VELOCITIES = {
+    False: _rows(_VELOCITY_LAYOUT, _k.VELOCITY_SIZE),
+    True: _rows(_VELOCITY_LAYOUT, _k.VELOCITY_SIZE_FIXED),
 }
+#: The fields :func:`velocities` leaves out against an obstacle.
+_VEHICLE2_VELOCITIES = tuple(
+    name for name, row, _ in _VELOCITY_LAYOUT if row >= _k.VELOCITY_SIZE_FIXED
+)
 
 
 def _model(arrays: dict[str, Any]) -> tuple[int, bool]:
@@ -261,16 +263,14 @@ def _run(
 def solve(
     arrays: dict[str, Any], shape: tuple[int, ...], fixed2: bool, full: bool, block: int
 ) -> dict[str, Any]:
-    """Outputs of :func:`planar.impact` (``full``) or :func:`planar.impact_velocities`.
+    """Outputs of :func:`planar.impact` (``full``) or :func:`planar.impact_velocities` over arrays.
 
-    Returns name → value: a number or an array of ``shape``; a vector as an
-    array ``(2, *shape)``. ``block`` is the block size of the error emulation.
+    Returns name → array of ``shape`` (not ``()``: one sample is :func:`one`);
+    a vector as an array ``(2, *shape)``. ``block`` is the block size of the error emulation.
     """
     a = _inputs(arrays)
     mode, energy = _model(arrays)
     layout = _FULL_LAYOUT if full else _VELOCITY_LAYOUT
-    if shape == ():
-        return _solve_one(a, fixed2, mode, energy, full, layout)
     from crashrecon.core import _planar_jit as jit
 
     n = math.prod(shape)
@@ -309,27 +309,24 @@ def solve(
     return out
 
 
-def _solve_one(
-    a: dict[str, Any],
-    fixed2: bool,
-    mode: int,
-    energy: bool,
-    full: bool,
-    layout: list[tuple[str, int, bool]],
-) -> dict[str, Any]:
-    """One sample of ``_prepare``'s (checked, 0-d) arrays: :func:`one` on their floats."""
+def one_inputs(arrays: dict[str, Any]) -> tuple[list[float], float, float, int, bool]:
+    """``(x, h1, h2, mode, energy)`` of :func:`one` from ``_prepare``'s checked 0-d arrays."""
+    a = _inputs(arrays)
+    mode, energy = _model(arrays)
     x = [float(a[key]) for key in IMPULSE_KEYS]
-    return one(x, float(a["a_heading"]), float(a["b_heading"]), fixed2, mode, energy, full)
+    return x, float(a["a_heading"]), float(a["b_heading"]), mode, energy
 
 
 def one(
     x: list[float], h1: float, h2: float, fixed2: bool, mode: int, energy: bool, full: bool
-) -> dict[str, Any]:
-    """One sample, by the Python functions themselves (the outputs of :func:`solve`).
+) -> list[float]:
+    """One sample, by the kernel's Python functions themselves; raises its check's error.
 
     ``x``: the checked inputs as floats in the order of :data:`IMPULSE_KEYS`;
-    ``h1``, ``h2``: the headings (read by the full outputs only). Numbers are
-    numpy float64 scalars, vectors ``(2,)`` rows of one array.
+    ``h1``, ``h2``: the headings (read by the full outputs only). Returns the
+    floats :func:`_planar_kernels.outputs` (``full``) or
+    :func:`_planar_kernels.velocities` writes, then ``sliding`` (and, for
+    ``full``, the clock hours), as the loops' scratch holds them.
     """
     theta = x[16]
     s = _k.impulse(*x[:16], math.sin(theta), math.cos(theta), *x[17:], fixed2, mode, energy)
@@ -344,20 +341,26 @@ def one(
             *b, x[14], x[15], fixed2, s[2], s[3], s[9], s[10], 1.0 + x[17], s[11],
             s[12], False, 0.0, 0.0, r, 0, 1,
         )  # fmt: skip
-        size = _k.FULL_SIZE_FIXED if fixed2 else _k.FULL_SIZE
-    else:
-        r = [0.0] * _k.VELOCITY_SIZE
-        _k.velocities(*x[:16], fixed2, *s[2:11], r, 0, 1)
-        size = _k.VELOCITY_SIZE_FIXED if fixed2 else _k.VELOCITY_SIZE
-    (vector_names, vector_rows), (names, rows) = _ONE_LAYOUT[full, size]
+        return r
+    r = [0.0] * (_k.VELOCITY_SIZE + 1)
+    _k.velocities(*x[:16], fixed2, *s[2:11], r, 0, 1)
+    r[_k.VELOCITY_SIZE] = s[12]
+    return r
+
+
+def one_velocities(r: list[float], fixed2: bool) -> dict[str, Any]:
+    """:func:`one`'s velocities as the fields of ``PlanarImpactVelocities``.
+
+    Numbers as numpy float64 scalars, vectors as ``(2,)`` rows of one array;
+    vehicle 2's fields None against an obstacle.
+    """
+    (vector_names, vector_rows), (names, rows) = _ONE_VELOCITIES[fixed2]
     values = np.array(r)
-    out = dict(zip(vector_names, values[vector_rows], strict=True))  # (2,) rows of one array
-    out.update(zip(names, values[rows], strict=True))  # numpy numbers
-    out["sliding"] = np.bool_(s[12] != 0.0)
-    if full:
-        out["1.pdof_clock"] = np.int64(r[-2])
-        if not fixed2:
-            out["2.pdof_clock"] = np.int64(r[-1])
+    out = dict(zip(vector_names, values[vector_rows], strict=True))
+    out.update(zip(names, values[rows], strict=True))
+    out["sliding"] = np.bool_(r[_k.VELOCITY_SIZE] != 0.0)
+    if fixed2:
+        out.update(dict.fromkeys(_VEHICLE2_VELOCITIES))
     return out
 
 

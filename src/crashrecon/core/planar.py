@@ -408,10 +408,10 @@ def _one(
     impulse_ratio: Any,
     impulse_ratio_of_critical: Any,
     tangential_restitution: Any,
-) -> tuple[list[float], float, float, bool, int, bool, Array] | None:
+) -> tuple[list[float], float, float, int, bool, bool, Array] | None:
     """The kernel's inputs of one impact whose every input is one valid number, else None.
 
-    Returns ``(x, h1, h2, fixed2, mode, energy, c)``: the floats of
+    Returns ``(x, h1, h2, mode, energy, fixed2, c)``: the floats of
     :data:`_planar_solve.IMPULSE_KEYS`, the headings, the kernel's options
     and the impact point. Float comparisons check what :func:`_prepare`
     checks with numpy (a few µs each); an input that is not one number, or
@@ -460,7 +460,7 @@ def _one(
     x = [*a[:4], *a[5:], *b[:4], *b[5:], cx, cy, theta, k, mu, rho, ratio]
     # Kudlich–Slibar's own impulse never creates energy; the others need not.
     energy = restitution_model == "brach" or mode != 0
-    return x, a[4], b[4], fixed2, mode, energy, c
+    return x, a[4], b[4], mode, energy, fixed2, c
 
 
 def impact(
@@ -567,13 +567,16 @@ def impact(
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
     one = _one(*inputs)
-    if one is not None:  # one impact of valid numbers: the kernel's Python functions
-        x, h1, h2, fixed2, mode, energy, c = one
-        full = _planar_solve.one(x, h1, h2, fixed2, mode, energy, True)
-        return _build_one(full, fixed2, np.float64(x[17]), np.float64(x[18]), body1, body2, c)
-    fixed2, arrays, shape, k, mu, c = _prepare(*inputs)
-    full = _planar_solve.solve(arrays, shape, fixed2, True, BLOCK_SIZE)
-    return _build(full, fixed2, k, mu, shape, body1, body2, c)
+    if one is None:
+        fixed2, arrays, shape, k, mu, c = _prepare(*inputs)
+        if shape != ():
+            full = _planar_solve.solve(arrays, shape, fixed2, True, BLOCK_SIZE)
+            return _build(full, fixed2, k, mu, shape, body1, body2, c)
+        one = (*_planar_solve.one_inputs(arrays), fixed2, c)
+    # One impact: the kernel's Python functions, no numba.
+    x, h1, h2, mode, energy, fixed2, c = one
+    r = _planar_solve.one(x, h1, h2, fixed2, mode, energy, True)
+    return _build_one(r, fixed2, np.float64(x[17]), np.float64(x[18]), body1, body2, c)
 
 
 @dataclass(frozen=True)
@@ -638,21 +641,24 @@ def impact_velocities(
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
     one = _one(*inputs)
-    if one is not None:  # one impact of valid numbers: the kernel's Python functions
-        x, h1, h2, fixed2, mode, energy, _ = one
-        full = _planar_solve.one(x, h1, h2, fixed2, mode, energy, False)
-        shape: tuple[int, ...] = ()
-    else:
-        fixed2, arrays, shape, _, _, _ = _prepare(*inputs)
-        full = _planar_solve.solve(arrays, shape, fixed2, False, BLOCK_SIZE)
-
-    if shape != ():  # vectors (2, *shape) → (*shape, 2) views
-        for name in ("velocity1_after", "velocity2_after", "impulse"):
-            if name in full:
-                full[name] = np.moveaxis(full[name], 0, -1)
-    get = full.get
+    if one is None:
+        fixed2, arrays, shape, _, _, c = _prepare(*inputs)
+        if shape != ():
+            full = _planar_solve.solve(arrays, shape, fixed2, False, BLOCK_SIZE)
+            for name in ("velocity1_after", "velocity2_after", "impulse"):
+                if name in full:  # vectors (2, *shape) → (*shape, 2) views
+                    full[name] = np.moveaxis(full[name], 0, -1)
+            get = full.get
+            return fast_new(  # type: ignore[no-any-return]
+                PlanarImpactVelocities,
+                {f: get(f) for f in PlanarImpactVelocities.__dataclass_fields__},
+            )
+        one = (*_planar_solve.one_inputs(arrays), fixed2, c)
+    # One impact: the kernel's Python functions, no numba.
+    x, h1, h2, mode, energy, fixed2, _ = one
+    r = _planar_solve.one(x, h1, h2, fixed2, mode, energy, False)
     return fast_new(  # type: ignore[no-any-return]
-        PlanarImpactVelocities, {f: get(f) for f in PlanarImpactVelocities.__dataclass_fields__}
+        PlanarImpactVelocities, _planar_solve.one_velocities(r, fixed2)
     )
 
 
