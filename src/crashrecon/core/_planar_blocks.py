@@ -128,9 +128,7 @@ def _one_rows(plans: tuple[tuple[tuple[str, str, bool], ...], ...]) -> tuple[Any
     names, vector_rows, rows = [], [], []
     for plan in plans:
         kept = [(f, key, vector) for f, key, vector in plan if key in at]
-        names.append(
-            (tuple(f for f, _, v in kept if v), tuple(f for f, _, v in kept if not v))
-        )
+        names.append((tuple(f for f, _, v in kept if v), tuple(f for f, _, v in kept if not v)))
         vector_rows += [[at[key], at[key] + 1] for _, key, v in kept if v]
         rows += [at[key] for _, key, v in kept if not v]
     return (*names, np.array(vector_rows), np.array(rows))
@@ -165,19 +163,19 @@ def _build_one(
     """The result of one impact from :func:`_planar_solve.one`'s floats ``r``.
 
     Numbers become numpy float64 scalars, vectors ``(2,)`` rows of one array
-    (two fancy indexings of one array of ``r``); ``impact_point`` is the
+    (two fancy indexings of one array of ``r``: fresh, writeable arrays); ``impact_point`` is the
     checked ``(2,)`` array, ``k`` and ``mu`` numbers.
     """
     plans = _ONE_ROWS[fixed2]
-    values = np.array(r)
+    values = _planar_solve.one_array(r)
     vectors = iter(values[plans[-2]])
     numbers = iter(values[plans[-1]])
     point = _read_only(impact_point)
 
     def fields(names: tuple[tuple[str, ...], tuple[str, ...]]) -> dict[str, Any]:
         # zip takes a name first: each call takes exactly its own items of the iterators.
-        kw = dict(zip(names[0], vectors))
-        kw.update(zip(names[1], numbers))
+        kw = dict(zip(names[0], vectors, strict=False))
+        kw.update(zip(names[1], numbers, strict=False))
         return kw
 
     kw = fields(plans[0])
@@ -192,7 +190,7 @@ def _build_one(
         v.setdefault("impulse", impulse)  # vehicle 2's is the system's
         return fast_new(VehicleImpact, v)  # type: ignore[no-any-return]
 
-    kw["sliding"] = np.bool_(r[_SLIDING] != 0.0)
+    kw["sliding"] = np.True_ if r[_SLIDING] != 0.0 else np.False_
     kw["vehicle1"] = vehicle(plans[1], body1, r[_CLOCK1])
     kw["vehicle2"] = None if fixed2 else vehicle(plans[2], body2, r[_CLOCK2])
     kw["impact_point"] = point

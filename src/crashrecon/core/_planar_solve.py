@@ -19,6 +19,7 @@ mask of that check's samples over all blocks.
 from __future__ import annotations
 
 import math
+import struct
 from typing import Any
 
 import numpy as np
@@ -348,6 +349,17 @@ def one(
     return r
 
 
+_PACK = {n: struct.Struct(f"{n}d").pack for n in (_k.VELOCITY_SIZE + 1, _k.FULL_SIZE + 3)}
+
+
+def one_array(r: list[float]) -> np.ndarray:
+    """:func:`one`'s floats as one read-only array, to be indexed (fancy indexing copies).
+
+    Packed by :mod:`struct`: some 3× faster than ``np.array`` of a list of floats.
+    """
+    return np.frombuffer(_PACK[len(r)](*r))
+
+
 def one_velocities(r: list[float], fixed2: bool) -> dict[str, Any]:
     """:func:`one`'s velocities as the fields of ``PlanarImpactVelocities``.
 
@@ -355,10 +367,11 @@ def one_velocities(r: list[float], fixed2: bool) -> dict[str, Any]:
     vehicle 2's fields None against an obstacle.
     """
     (vector_names, vector_rows), (names, rows) = _ONE_VELOCITIES[fixed2]
-    values = np.array(r)
-    out = dict(zip(vector_names, values[vector_rows], strict=True))
-    out.update(zip(names, values[rows], strict=True))
-    out["sliding"] = np.bool_(r[_k.VELOCITY_SIZE] != 0.0)
+    values = one_array(r)
+    # Not strict=True: its extra next() on an array iterator costs a StopIteration (0.6 µs).
+    out = dict(zip(vector_names, values[vector_rows], strict=False))
+    out.update(zip(names, values[rows], strict=False))
+    out["sliding"] = np.True_ if r[_k.VELOCITY_SIZE] != 0.0 else np.False_
     if fixed2:
         out.update(dict.fromkeys(_VEHICLE2_VELOCITIES))
     return out

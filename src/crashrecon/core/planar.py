@@ -376,8 +376,8 @@ def _point(value: Any) -> Array | None:
     return None
 
 
-def _body_floats(body: PlanarBody, cx: float, cy: float) -> list[float] | None:
-    """``(m, J, x, y, heading, vx, vy, ω)`` of a body of one sample, else None.
+def _body_floats(body: PlanarBody, cx: float, cy: float) -> tuple[list[float], float] | None:
+    """``([m, J, x, y, vx, vy, ω], heading)`` of a body of one sample, else None.
 
     A :class:`PlanarBody` checked its values when it was built; an obstacle
     without a position sits at the impact point (as in :func:`_components`).
@@ -388,13 +388,10 @@ def _body_floats(body: PlanarBody, cx: float, cy: float) -> list[float] | None:
     if m.ndim or j.ndim or h.ndim or w.ndim or v.shape != (2,):
         return None
     if p is None:
-        x, y = cx, cy
-    elif p.shape == (2,):
-        x, y = p.tolist()
-    else:
-        return None
-    vx, vy = v.tolist()
-    return [m.item(), j.item(), x, y, h.item(), vx, vy, w.item()]
+        return [m.item(), j.item(), cx, cy, *v.tolist(), w.item()], h.item()
+    if p.shape == (2,):
+        return [m.item(), j.item(), *p.tolist(), *v.tolist(), w.item()], h.item()
+    return None
 
 
 def _one(
@@ -453,14 +450,14 @@ def _one(
             return None
         ratio, mode = r, 2
     a = _body_floats(body1, cx, cy)
-    fixed2 = body2.is_fixed
     b = _body_floats(body2, cx, cy)
     if a is None or b is None:
         return None
-    x = [*a[:4], *a[5:], *b[:4], *b[5:], cx, cy, theta, k, mu, rho, ratio]
+    x = a[0] + b[0]
+    x += (cx, cy, theta, k, mu, rho, ratio)
     # Kudlich–Slibar's own impulse never creates energy; the others need not.
     energy = restitution_model == "brach" or mode != 0
-    return x, a[4], b[4], mode, energy, fixed2, c
+    return x, a[1], b[1], mode, energy, body2.is_fixed, c
 
 
 def impact(
@@ -562,13 +559,15 @@ def impact(
     >>> print(np.round(r.vehicle1.velocity_after, 2), round(float(r.vehicle1.yaw_rate_after), 2))
     [ 6.   -1.83] -2.17
     """
-    inputs = (
+    one = _one(
         body1, body2, impact_point, contact_plane_angle, restitution, friction,
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
-    one = _one(*inputs)
     if one is None:
-        fixed2, arrays, shape, k, mu, c = _prepare(*inputs)
+        fixed2, arrays, shape, k, mu, c = _prepare(
+            body1, body2, impact_point, contact_plane_angle, restitution, friction,
+            restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
+        )  # fmt: skip
         if shape != ():
             full = _planar_solve.solve(arrays, shape, fixed2, True, BLOCK_SIZE)
             return _build(full, fixed2, k, mu, shape, body1, body2, c)
@@ -636,13 +635,15 @@ def impact_velocities(
     -------
     PlanarImpactVelocities
     """
-    inputs = (
+    one = _one(
         body1, body2, impact_point, contact_plane_angle, restitution, friction,
         restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
     )  # fmt: skip
-    one = _one(*inputs)
     if one is None:
-        fixed2, arrays, shape, _, _, c = _prepare(*inputs)
+        fixed2, arrays, shape, _, _, c = _prepare(
+            body1, body2, impact_point, contact_plane_angle, restitution, friction,
+            restitution_model, impulse_ratio, impulse_ratio_of_critical, tangential_restitution,
+        )  # fmt: skip
         if shape != ():
             full = _planar_solve.solve(arrays, shape, fixed2, False, BLOCK_SIZE)
             for name in ("velocity1_after", "velocity2_after", "impulse"):
