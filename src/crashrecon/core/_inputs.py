@@ -103,6 +103,23 @@ def length(value: ArrayLike, field_name: str, allow_inf: bool = False) -> Array:
     return arr
 
 
+def number(value: Any) -> float | None:
+    """``value`` as a float where it is one number (a float, an int, a 0-d float64 array).
+
+    Anything else (arrays, other types, bools, huge ints) is None: a single solve
+    checks the numbers with float comparisons and leaves everything else, and
+    every refused value, to the numpy checks (which raise the error).
+    """
+    t = type(value)
+    if t is float or t is np.float64:
+        return float(value)
+    if t is np.ndarray and value.dtype == np.float64 and value.ndim == 0:
+        return value.item()  # type: ignore[no-any-return]
+    if t is int and -(2**53) <= value <= 2**53:
+        return float(value)
+    return None
+
+
 def shape_of(*values: Any) -> tuple[int, ...]:
     """The broadcast shape of ``values``; an InputError if they do not broadcast."""
     try:

@@ -40,7 +40,8 @@ from crashrecon.core._checks import (
     check_nonnegative,
     check_positive_or_inf,
 )
-from crashrecon.core._inputs import flat, readonly, shape_of
+from crashrecon.core._inputs import flat, number, readonly, shape_of
+from crashrecon.core._new import fast_new
 from crashrecon.core._result import Result
 from crashrecon.errors import InputError
 
@@ -198,13 +199,26 @@ def impact(
     >>> many.v1_after.shape, float(many.v1_after[0])
     ((1000000,), -1.0)
     """
+    x = (number(m1), number(v1), number(m2), number(v2), number(restitution))
+    if None not in x:  # one impact of numbers: the kernel's Python function, no numba
+        r = _kernels.impact(*x)  # type: ignore[arg-type]
+        if r[0]:
+            m1a, v1a = as_float_array(m1, "m1"), as_float_array(v1, "v1")
+            m2a, v2a = as_float_array(m2, "m2"), as_float_array(v2, "v2")
+            _check_impact_inputs(m1a, v1a, m2a, v2a, as_float_array(restitution, "restitution"))
+        fields = dict(zip(_kernels.FIELDS, map(np.float64, r[1:]), strict=True))
+        # The restitution as as_float_array gives it: the caller's 0-d array, or a new one.
+        fields["restitution"] = (
+            restitution if type(restitution) is np.ndarray else np.asarray(x[4])
+        )
+        return fast_new(CollinearImpact, fields)  # type: ignore[no-any-return]
     m1a = as_float_array(m1, "m1")
     v1a = as_float_array(v1, "v1")
     m2a = as_float_array(m2, "m2")
     v2a = as_float_array(v2, "v2")
     k = as_float_array(restitution, "restitution")
     shape = shape_of(m1a, v1a, m2a, v2a, k)
-    if shape == ():  # one impact: the kernel's Python function itself, no numba
+    if shape == ():  # one impact of other types (0-d arrays of ints, ...)
         r = _kernels.impact(float(m1a), float(v1a), float(m2a), float(v2a), float(k))
         if r[0]:
             _check_impact_inputs(m1a, v1a, m2a, v2a, k)

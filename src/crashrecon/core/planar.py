@@ -198,6 +198,7 @@ from crashrecon.core._checks import (
     check_nonnegative,
     check_positive,
 )
+from crashrecon.core._inputs import number
 from crashrecon.core._new import fast_new
 from crashrecon.core._planar_blocks import (
     _block_shape,
@@ -350,27 +351,12 @@ def _prepare(
 _INF = float("inf")
 
 
-def _number(value: Any) -> float | None:
-    """``value`` as a float where it is one number (a float, an int, a 0-d float64 array).
-
-    Anything else (arrays, other types, huge ints) is None: :func:`_prepare` takes it.
-    """
-    t = type(value)
-    if t is float or t is np.float64:
-        return float(value)
-    if t is np.ndarray and value.dtype == np.float64 and value.ndim == 0:
-        return value.item()  # type: ignore[no-any-return]
-    if t is int and -(2**53) <= value <= 2**53:
-        return float(value)
-    return None
-
-
 def _point(value: Any) -> Array | None:
     """One impact point as a ``(2,)`` float array (the caller's own, if it is one), else None."""
     if type(value) is np.ndarray:
         return value if value.dtype == np.float64 and value.shape == (2,) else None
     if type(value) in (tuple, list) and len(value) == 2:
-        x, y = _number(value[0]), _number(value[1])
+        x, y = number(value[0]), number(value[1])
         if x is not None and y is not None:
             return np.array((x, y))
     return None
@@ -418,9 +404,9 @@ def _one(
     if not (isinstance(body1, PlanarBody) and isinstance(body2, PlanarBody)) or body1.is_fixed:
         return None
     c = _point(impact_point)
-    k = _number(restitution)
-    mu = _number(friction)
-    theta = _number(contact_plane_angle)
+    k = number(restitution)
+    mu = number(friction)
+    theta = number(contact_plane_angle)
     if c is None or k is None or mu is None or theta is None:
         return None
     cx, cy = c.tolist()
@@ -431,7 +417,7 @@ def _one(
         return None
     rho, ratio, mode = 1.0, 0.0, 0
     if restitution_model == "brach":
-        e_t = 0.0 if tangential_restitution is None else _number(tangential_restitution)
+        e_t = 0.0 if tangential_restitution is None else number(tangential_restitution)
         if e_t is None or not -1.0 <= e_t <= 1.0:
             return None
         rho = (1.0 + e_t) / (1.0 + k)
@@ -440,12 +426,12 @@ def _one(
     if impulse_ratio is not None:
         if impulse_ratio_of_critical is not None:
             return None
-        r = _number(impulse_ratio)
+        r = number(impulse_ratio)
         if r is None or not -_INF < r < _INF:
             return None
         ratio, mode = r, 1
     elif impulse_ratio_of_critical is not None:
-        r = _number(impulse_ratio_of_critical)
+        r = number(impulse_ratio_of_critical)
         if r is None or not 0.0 <= r < _INF:
             return None
         ratio, mode = r, 2

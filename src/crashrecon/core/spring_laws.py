@@ -47,6 +47,8 @@ Array = NDArray[np.float64]
 
 
 _SLACK = 1e-9
+#: Types of a number :class:`LinearLaw` checks with float comparisons.
+_FLOATS = (float, np.float64)
 
 
 def _stored(arr: Array) -> Any:
@@ -433,8 +435,17 @@ class LinearLaw(_StraightLoading):
     is_linear = True
 
     def __post_init__(self) -> None:
-        c = check_positive(self.loading_stiffness, "loading_stiffness", "N/m")
-        k = check_in_range(self.restitution, "restitution", 0.0, 1.0)
+        c, k = self.loading_stiffness, self.restitution
+        if type(c) in _FLOATS and type(k) in _FLOATS and 0.0 < c < math.inf and 0.0 <= k <= 1.0:
+            # One law of numbers in range (a single solve): float comparisons, not the
+            # numpy checks (some 3 µs); stored as _stored stores them.
+            if type(c) is not float:
+                object.__setattr__(self, "loading_stiffness", float(c))
+            if type(k) is not float:
+                object.__setattr__(self, "restitution", float(k))
+            return
+        c = check_positive(c, "loading_stiffness", "N/m")
+        k = check_in_range(k, "restitution", 0.0, 1.0)
         object.__setattr__(self, "loading_stiffness", _stored(c))
         object.__setattr__(self, "restitution", _stored(k))
 

@@ -398,7 +398,7 @@ def two_vehicles(
     """
     law1 = _check_law(law1, "law1")
     law2 = _check_law(law2, "law2")
-    if all(isinstance(a, float | int) and not isinstance(a, bool) for a in (m1, v1, m2, v2)):
+    if _numbers(m1, v1, m2, v2):
         # Fast path for one scenario: the same formulas on Python floats.
         p1, p2 = law1._scalar_parameters(), law2._scalar_parameters()
         if p1 is not None and p2 is not None:
@@ -421,6 +421,14 @@ def two_vehicles(
     shape = np.broadcast(m1a, m2a, v1a, v2a, *pa1, *pa2).shape
     with np.errstate(divide="ignore", invalid="ignore"):
         return _closed_form(np, shape, m1a, v1a, m2a, v2a, pa1, pa2)
+
+
+def _numbers(*values: Any) -> bool:
+    """True where every value is a Python (or numpy) float or an int, not a bool."""
+    for a in values:
+        if type(a) is not float and (not isinstance(a, float | int) or isinstance(a, bool)):
+            return False
+    return True
 
 
 def _raise_apart(closing: float, mask: Any = None) -> None:
