@@ -121,24 +121,30 @@ def _shown(value: Array, target: tuple[int, ...]) -> Array:
 def _one_rows(plans: tuple[tuple[tuple[str, str, bool], ...], ...]) -> tuple[Any, ...]:
     """Where :func:`_build_one` finds each result's fields in :func:`_planar_solve.one`'s floats.
 
-    Per result: ``(vector fields, number fields)``; then the rows of all the
-    vectors, as one ``(n, 2)`` index array, and of all the numbers, in that order.
+    The rows of all the vectors, as one ``(n, 2)`` index array, and of all the
+    numbers; then per result its field names (vectors first) and the slices
+    of its vectors and numbers among those.
     """
     at = {name: row for name, row, _ in _planar_solve._FULL_LAYOUT}
-    names, vector_rows, rows = [], [], []
+    vector_rows: list[list[int]] = []
+    rows: list[int] = []
+    results = []
     for plan in plans:
         kept = [(f, key, vector) for f, key, vector in plan if key in at]
-        names.append((tuple(f for f, _, v in kept if v), tuple(f for f, _, v in kept if not v)))
+        names = tuple(f for f, _, v in kept if v) + tuple(f for f, _, v in kept if not v)
+        v0, n0 = len(vector_rows), len(rows)
         vector_rows += [[at[key], at[key] + 1] for _, key, v in kept if v]
         rows += [at[key] for _, key, v in kept if not v]
-    return (*names, np.array(vector_rows), np.array(rows))
+        results.append((names, slice(v0, len(vector_rows)), slice(n0, len(rows))))
+    return (np.array(vector_rows), np.array(rows), *results)
 
 
-#: :func:`_one_rows` of the system, vehicle 1 and vehicle 2, and against an obstacle.
+#: :func:`_one_rows` of the system and the vehicles, and against an obstacle.
 _ONE_ROWS = {
     False: _one_rows(((("impulse", "impulse", True), *_SYSTEM_PLAN), _PLAN["1."], _PLAN["2."])),
     True: _one_rows(((("impulse", "impulse", True), *_SYSTEM_PLAN), _PLAN["1."])),
 }
+#: Where :func:`_planar_solve.one` puts ``sliding`` and the PDOF clock hours.
 _SLIDING, _CLOCK1, _CLOCK2 = (
     _planar_solve._k.FULL_SIZE, _planar_solve._k.FULL_SIZE + 1, _planar_solve._k.FULL_SIZE + 2,
 )  # fmt: skip
@@ -162,40 +168,34 @@ def _build_one(
 ) -> PlanarImpact:
     """The result of one impact from :func:`_planar_solve.one`'s floats ``r``.
 
-    Numbers become numpy float64 scalars, vectors ``(2,)`` rows of one array
-    (two fancy indexings of one array of ``r``: fresh, writeable arrays); ``impact_point`` is the
-    checked ``(2,)`` array, ``k`` and ``mu`` numbers.
+    Numbers become numpy float64 scalars, vectors ``(2,)`` rows of one fresh
+    array (two fancy indexings of one array of ``r``); ``impact_point`` is
+    the checked ``(2,)`` array, ``k`` and ``mu`` numbers.
     """
-    plans = _ONE_ROWS[fixed2]
+    vector_rows, rows, system, *vehicles = _ONE_ROWS[fixed2]
     values = _planar_solve.one_array(r)
-    vectors = iter(values[plans[-2]])
-    numbers = iter(values[plans[-1]])
+    vectors = list(values[vector_rows])
+    numbers = list(values[rows])
     point = _read_only(impact_point)
-
-    def fields(names: tuple[tuple[str, ...], tuple[str, ...]]) -> dict[str, Any]:
-        # zip takes a name first: each call takes exactly its own items of the iterators.
-        kw = dict(zip(names[0], vectors, strict=False))
-        kw.update(zip(names[1], numbers, strict=False))
-        return kw
-
-    kw = fields(plans[0])
-    impulse = kw["impulse"]
-
-    def vehicle(names: Any, body: PlanarBody, clock: float) -> VehicleImpact:
-        v = fields(names)
-        v["velocity_before"] = _read_only(body.velocity)
-        v["yaw_rate_before"] = body.yaw_rate[()]
-        v["impulse_point"] = point
-        v["pdof_clock"] = np.int64(clock)
-        v.setdefault("impulse", impulse)  # vehicle 2's is the system's
-        return fast_new(VehicleImpact, v)  # type: ignore[no-any-return]
-
+    names, vs, ns = system
+    kw = dict(zip(names, vectors[vs] + numbers[ns], strict=True))
     kw["sliding"] = np.True_ if r[_SLIDING] != 0.0 else np.False_
-    kw["vehicle1"] = vehicle(plans[1], body1, r[_CLOCK1])
-    kw["vehicle2"] = None if fixed2 else vehicle(plans[2], body2, r[_CLOCK2])
     kw["impact_point"] = point
     kw["restitution"] = k
     kw["friction"] = mu
+    out = []
+    for (names, vs, ns), body, clock in zip(
+        vehicles, (body1, body2), (_CLOCK1, _CLOCK2), strict=False
+    ):
+        v = dict(zip(names, vectors[vs] + numbers[ns], strict=True))
+        v["velocity_before"] = _read_only(body.velocity)
+        v["yaw_rate_before"] = body.yaw_rate[()]
+        v["impulse_point"] = point
+        v["pdof_clock"] = np.int64(r[clock])
+        v.setdefault("impulse", kw["impulse"])  # vehicle 2's is the system's
+        out.append(fast_new(VehicleImpact, v))
+    kw["vehicle1"] = out[0]
+    kw["vehicle2"] = None if fixed2 else out[1]
     return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
 
 
