@@ -153,7 +153,7 @@ _SLIDING, _CLOCK1, _CLOCK2 = (
 def _read_only(value: Array) -> Array:
     """A read-only view of an input array, shown as an output."""
     view = value.view()
-    view.flags.writeable = False
+    view.setflags(write=False)  # faster than through .flags
     return view
 
 
