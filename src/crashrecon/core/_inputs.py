@@ -103,6 +103,10 @@ def length(value: ArrayLike, field_name: str, allow_inf: bool = False) -> Array:
     return arr
 
 
+#: numpy's float64 dtype: one object, compared by identity (a dtype == costs 0.2 µs).
+_FLOAT64 = np.dtype(np.float64)
+
+
 def number(value: Any) -> float | None:
     """``value`` as a float where it is one number (a float, an int, a 0-d float64 array).
 
@@ -113,7 +117,7 @@ def number(value: Any) -> float | None:
     t = type(value)
     if t is float or t is np.float64:
         return float(value)
-    if t is np.ndarray and value.dtype == np.float64 and value.ndim == 0:
+    if t is np.ndarray and value.dtype is _FLOAT64 and value.ndim == 0:
         return value.item()  # type: ignore[no-any-return]
     if t is int and -(2**53) <= value <= 2**53:
         return float(value)

@@ -349,12 +349,13 @@ def _prepare(
 # --------------------------------------------------------------------------- one impact
 
 _INF = float("inf")
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _point(value: Any) -> Array | None:
     """One impact point as a ``(2,)`` float array (the caller's own, if it is one), else None."""
-    if type(value) is np.ndarray:
-        return value if value.dtype == np.float64 and value.shape == (2,) else None
+    if type(value) is np.ndarray:  # numpy's float64 dtype is one object: compared by `is`
+        return value if value.dtype is _FLOAT64 and value.shape == (2,) else None
     if type(value) in (tuple, list) and len(value) == 2:
         x, y = number(value[0]), number(value[1])
         if x is not None and y is not None:
