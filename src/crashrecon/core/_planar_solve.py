@@ -349,6 +349,7 @@ def one(
     return r
 
 
+#: Packers of :func:`one`'s two lengths of floats (velocities, all outputs).
 _PACK = {n: struct.Struct(f"{n}d").pack for n in (_k.VELOCITY_SIZE + 1, _k.FULL_SIZE + 3)}
 
 
