@@ -39,7 +39,14 @@ print(json.dumps({"code": code, "modules": sorted(sys.modules)}), file=sys.stder
 
 
 def _modules_after(*args: str) -> tuple[int, set[str]]:
+    code, modules, _ = _run(*args)
+    return code, modules
+
+
+def _run(*args: str) -> tuple[int, set[str], str]:
+    """Exit code, the modules loaded and what was printed, of one command in a fresh process."""
     env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    env["COLUMNS"] = "100"  # the tables' width, whatever the terminal running the tests
     proc = subprocess.run(
         [sys.executable, "-c", _PROBE, json.dumps(args)],
         capture_output=True,
@@ -48,14 +55,16 @@ def _modules_after(*args: str) -> tuple[int, set[str]]:
         timeout=300,
     )
     report = json.loads(proc.stderr.strip().splitlines()[-1])
-    return report["code"], set(report["modules"])
+    return report["code"], set(report["modules"]), proc.stdout
 
 
 def _loaded(modules: set[str], name: str) -> bool:
     return name in modules or any(m.startswith(name + ".") for m in modules)
 
 
-@pytest.mark.parametrize("example", ["seed-s2-rear-end", "seed-s9-right-angle"])
+@pytest.mark.parametrize(
+    "example", ["seed-s2-rear-end", "seed-s7-two-cars", "seed-s9-right-angle"]
+)
 def test_a_plain_solve_imports_no_figures_no_dask_no_signal_processing(example):
     code, modules = _modules_after("solve", "--example", example)
     assert code == 0
@@ -68,11 +77,39 @@ def test_a_plain_solve_imports_no_figures_no_dask_no_signal_processing(example):
     assert len(adapters) <= 3, adapters
 
 
+def test_the_spring_models_time_domain_check_runs_without_scipy():
+    # the check is shown (solve prints it), and core/_ode.py integrates it: no
+    # scipy.integrate (0.5–1 s to import) nor scipy.optimize on this path
+    code, modules, printed = _run("solve", "--example", "seed-s7-two-cars")
+    assert code == 0
+    checks = printed[printed.index("Checks") :]
+    assert " ok │ time-domain integration" in checks  # the check ran, and passed
+    assert not _loaded(modules, "scipy"), sorted(m for m in modules if m.startswith("scipy"))
+
+
 def test_listing_the_examples_validates_none():
     code, modules = _modules_after("examples")
     assert code == 0
     assert not {m for m in modules if m.startswith("crashrecon.analyses.")}
     assert not _loaded(modules, "scipy") and not _loaded(modules, "pint")
+    # nor builds a schema: the listing runs without typer's parsing (cli._PLAIN_COMMANDS)
+    assert not _loaded(modules, "pydantic")
+    assert "importlib.metadata" not in modules  # __version__ is looked up when printed
+
+
+def test_the_plain_listing_prints_what_the_typer_command_prints():
+    from typer.testing import CliRunner
+
+    from crashrecon.cli import app
+
+    code, _, printed = _run("examples")  # at COLUMNS=100
+    res = CliRunner().invoke(app, ["examples"], terminal_width=100, env={"COLUMNS": "100"})
+    assert code == 0 and res.exit_code == 0
+    assert "seed-s7-two-cars" in printed
+    assert printed == res.output
+    # and --version still prints the version, looked up on first use
+    code, _, printed = _run("--version")
+    assert code == 0 and printed.strip() == f"crashrecon {crashrecon.__version__}"
 
 
 def test_the_type_table_names_the_module_of_every_registered_type():
@@ -121,3 +158,40 @@ def test_units_outside_the_table_still_go_to_pint():
         units.parse_quantity("1e400 kg", "mass")
     with pytest.raises(crashrecon.errors.UnitError, match="not a speed"):
         units.parse_quantity("3 kg", "speed")
+
+
+def test_main_called_from_python_leaves_the_process_as_it_was(monkeypatch, capsys):
+    # the CLI's start-up shortcuts (gc.freeze, PYDANTIC_DISABLE_PLUGINS) are undone on return
+    import gc
+
+    from crashrecon import cli
+
+    monkeypatch.delenv("PYDANTIC_DISABLE_PLUGINS", raising=False)
+    monkeypatch.setattr(sys, "argv", ["crashrecon", "--version"])
+    frozen = gc.get_freeze_count()
+    seen = {}
+    real = cli._main
+
+    def spy() -> None:  # inside main: the shortcuts are on
+        seen["env"] = os.environ.get("PYDANTIC_DISABLE_PLUGINS")
+        seen["frozen"] = gc.get_freeze_count()
+        real()
+
+    monkeypatch.setattr(cli, "_main", spy)
+
+    def run() -> object:
+        try:
+            cli.main()
+        except SystemExit as exc:
+            return exc.code
+        return 0
+
+    assert run() in (0, None)
+    assert seen["env"] == "1" and seen["frozen"] > frozen
+    assert "PYDANTIC_DISABLE_PLUGINS" not in os.environ
+    assert gc.get_freeze_count() == frozen
+    assert capsys.readouterr().out.strip() == f"crashrecon {crashrecon.__version__}"
+    # a value the user set stays as it was
+    monkeypatch.setenv("PYDANTIC_DISABLE_PLUGINS", "0")
+    assert run() in (0, None)
+    assert os.environ["PYDANTIC_DISABLE_PLUGINS"] == "0"
