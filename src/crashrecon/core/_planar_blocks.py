@@ -118,6 +118,87 @@ def _shown(value: Array, target: tuple[int, ...]) -> Array:
     return np.broadcast_to(value, target)
 
 
+def _one_rows(plans: tuple[tuple[tuple[str, str, bool], ...], ...]) -> tuple[Any, ...]:
+    """Where :func:`_build_one` finds each result's fields in :func:`_planar_solve.one`'s floats.
+
+    The rows of all the vectors, as one ``(n, 2)`` index array, and of all the
+    numbers; then per result its field names (vectors first) and the slices
+    of its vectors and numbers among those.
+    """
+    at = {name: row for name, row, _ in _planar_solve._FULL_LAYOUT}
+    vector_rows: list[list[int]] = []
+    rows: list[int] = []
+    results = []
+    for plan in plans:
+        kept = [(f, key, vector) for f, key, vector in plan if key in at]
+        names = tuple(f for f, _, v in kept if v) + tuple(f for f, _, v in kept if not v)
+        v0, n0 = len(vector_rows), len(rows)
+        vector_rows += [[at[key], at[key] + 1] for _, key, v in kept if v]
+        rows += [at[key] for _, key, v in kept if not v]
+        results.append((names, slice(v0, len(vector_rows)), slice(n0, len(rows))))
+    return (np.array(vector_rows), np.array(rows), *results)
+
+
+#: :func:`_one_rows` of the system and the vehicles, and against an obstacle.
+_ONE_ROWS = {
+    False: _one_rows(((("impulse", "impulse", True), *_SYSTEM_PLAN), _PLAN["1."], _PLAN["2."])),
+    True: _one_rows(((("impulse", "impulse", True), *_SYSTEM_PLAN), _PLAN["1."])),
+}
+#: Where :func:`_planar_solve.one` puts ``sliding`` and the PDOF clock hours.
+_SLIDING, _CLOCK1, _CLOCK2 = (
+    _planar_solve._k.FULL_SIZE, _planar_solve._k.FULL_SIZE + 1, _planar_solve._k.FULL_SIZE + 2,
+)  # fmt: skip
+
+
+def _read_only(value: Array) -> Array:
+    """A read-only view of an input array, shown as an output."""
+    view = value.view()
+    view.setflags(write=False)  # faster than through .flags
+    return view
+
+
+def _build_one(
+    r: list[float],
+    fixed2: bool,
+    k: np.float64,
+    mu: np.float64,
+    body1: PlanarBody,
+    body2: PlanarBody,
+    impact_point: Array,
+) -> PlanarImpact:
+    """The result of one impact from :func:`_planar_solve.one`'s floats ``r``.
+
+    Numbers become numpy float64 scalars, vectors ``(2,)`` rows of one fresh
+    array (two fancy indexings of one array of ``r``); ``impact_point`` is
+    the checked ``(2,)`` array, ``k`` and ``mu`` numbers.
+    """
+    vector_rows, rows, system, *vehicles = _ONE_ROWS[fixed2]
+    values = _planar_solve.one_array(r)
+    vectors = list(values[vector_rows])
+    numbers = list(values[rows])
+    point = _read_only(impact_point)
+    names, vs, ns = system
+    kw = dict(zip(names, vectors[vs] + numbers[ns], strict=True))
+    kw["sliding"] = np.True_ if r[_SLIDING] != 0.0 else np.False_
+    kw["impact_point"] = point
+    kw["restitution"] = k
+    kw["friction"] = mu
+    out = []
+    for (names, vs, ns), body, clock in zip(
+        vehicles, (body1, body2), (_CLOCK1, _CLOCK2), strict=False
+    ):
+        v = dict(zip(names, vectors[vs] + numbers[ns], strict=True))
+        v["velocity_before"] = _read_only(body.velocity)
+        v["yaw_rate_before"] = body.yaw_rate[()]
+        v["impulse_point"] = point
+        v["pdof_clock"] = np.int64(r[clock])
+        v.setdefault("impulse", kw["impulse"])  # vehicle 2's is the system's
+        out.append(fast_new(VehicleImpact, v))
+    kw["vehicle1"] = out[0]
+    kw["vehicle2"] = None if fixed2 else out[1]
+    return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
+
+
 def _build(
     full: dict[str, Any],
     fixed2: bool,
@@ -129,27 +210,6 @@ def _build(
     impact_point: Array,
 ) -> PlanarImpact:
     one = shape == ()
-    if one and not any(type(v) is tuple for v in full.values()):
-        # One impact: the outputs are final as they are.
-        def vehicle1(p: str, body: PlanarBody) -> VehicleImpact:
-            kw = {f: full[key] for f, key, _ in _PLAN[p]}
-            kw["velocity_before"] = _shown(body.velocity, (2,))
-            kw["yaw_rate_before"] = _shown(body.yaw_rate, ())
-            kw["impulse_point"] = point
-            if p == "2.":
-                kw["impulse"] = impulse
-            return fast_new(VehicleImpact, kw)  # type: ignore[no-any-return]
-
-        point = _shown(impact_point, (2,))
-        impulse = full["impulse"]
-        kw = {f: full[key] for f, key, _ in _SYSTEM_PLAN}
-        kw["vehicle1"] = vehicle1("1.", body1)
-        kw["vehicle2"] = None if fixed2 else vehicle1("2.", body2)
-        kw["impact_point"] = point
-        kw["impulse"] = impulse
-        kw["restitution"] = _shown(k, ())
-        kw["friction"] = _shown(mu, ())
-        return fast_new(PlanarImpact, kw)  # type: ignore[no-any-return]
     get = _getter(full, shape, (*range(1, len(shape) + 1), 0))
 
     # One read-only array wherever an output restates an input or another output.
