@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from crashrecon.core import _planar_blocks, _threads, planar
+from crashrecon.core import _ranges, _threads, planar
 from crashrecon.core._checks import check_finite, check_positive, check_positive_or_inf
 from crashrecon.core.planar import PlanarBody
 from crashrecon.errors import CrashReconError, InputError, NoSolutionError
@@ -77,14 +77,16 @@ def random_case(seed, n, bad):
     return b1, b2, c, theta, k, mu
 
 
-def run_with(block, threads, group, fn):
-    old = planar.BLOCK_SIZE, _planar_blocks._THREAD_GROUP
+def run_with(block, threads, task, fn):
+    """``fn``'s outcome with error blocks of ``block`` samples, on ``threads`` threads
+    taking ranges of ``task`` samples (small here, so that the threads do split the run)."""
+    old = planar.BLOCK_SIZE, _ranges.TASK_SIZE
     try:
-        planar.BLOCK_SIZE, _planar_blocks._THREAD_GROUP = block, group
+        planar.BLOCK_SIZE, _ranges.TASK_SIZE = block, task
         with _threads.threads(threads):
             return outcome(fn)
     finally:
-        planar.BLOCK_SIZE, _planar_blocks._THREAD_GROUP = old
+        planar.BLOCK_SIZE, _ranges.TASK_SIZE = old
 
 
 bad_samples = st.lists(
@@ -103,7 +105,7 @@ bad_samples = st.lists(
     st.booleans(),
 )
 def test_threaded_blocks_equal_serial_unblocked_results_and_errors(
-    seed, block, extra, nblocks, group, bad, obstacle
+    seed, block, extra, nblocks, task, bad, obstacle
 ):
     # N around block boundaries (a partial last block, exactly full blocks, one block).
     n = max(1, block * nblocks + extra)
@@ -115,9 +117,9 @@ def test_threaded_blocks_equal_serial_unblocked_results_and_errors(
         lambda: planar.impact_velocities(b1, b2, c, theta, k, mu),
         lambda: planar.impact(b1, b2, c, theta, k),  # μ = ∞: some need tension
     ):
-        serial = run_with(block, 1, 1, fn)
-        threaded = run_with(block, 2, group, fn)
-        whole = run_with(10**9, 1, 1, fn)
+        serial = run_with(block, 1, 10**9, fn)
+        threaded = run_with(block, 2, task, fn)
+        whole = run_with(10**9, 1, 10**9, fn)
         if isinstance(serial, tuple):  # an error: the same in every detail
             assert threaded == serial
             # Unblocked, another check may come first (as it always could).
@@ -128,13 +130,13 @@ def test_threaded_blocks_equal_serial_unblocked_results_and_errors(
 
 
 def test_errors_of_a_failing_task_are_those_of_its_blocks():
-    # Blocks of 4, tasks of 3 blocks: the failing samples sit in different blocks of
-    # one task and of the next; errors name the first and count all, as serially.
+    # Blocks of 4, the 40 samples in ranges of 5 on two threads: the failing samples sit
+    # in different blocks and ranges; errors name the first and count all, as serially.
     v = np.tile([12.0, 0.0], (40, 1))
     v[[5, 6, 9, 30]] *= -1
     car1 = PlanarBody(1000.0, 1500.0, (0.0, 0.0), 0.0, v)
     car2 = PlanarBody(1000.0, 1500.0, (2.9, 0.0), -np.pi / 2, (0.0, -8.0))
-    serial = run_with(4, 1, 1, lambda: planar.impact(car1, car2, (2.0, 0.0), np.pi / 2))
+    serial = run_with(4, 1, 10**9, lambda: planar.impact(car1, car2, (2.0, 0.0), np.pi / 2))
     threaded = run_with(4, 2, 3, lambda: planar.impact(car1, car2, (2.0, 0.0), np.pi / 2))
     assert serial == threaded
     assert serial[0] is NoSolutionError and serial[3] == [5, 6, 9, 30]

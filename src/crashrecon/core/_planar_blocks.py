@@ -4,8 +4,7 @@ The outputs themselves are computed per sample by
 :mod:`crashrecon.core._planar_kernels` (run over arrays by
 :mod:`crashrecon.core._planar_solve`); here they become the result objects.
 Outputs are a dict: name -> a number or an array of the broadcast shape, a
-vector as an array ``(2, *shape)`` (the paper's procedure passes pairs
-``(x, y)``, stored by :func:`_store`). Outputs that restate an input
+vector as an array ``(2, *shape)``. Outputs that restate an input
 (velocities and yaw rates before, the impact point) or another output
 (vehicle 2's impulse is the impulse) are not computed at all: :func:`_build`
 shows the same array, read-only.
@@ -23,7 +22,6 @@ from crashrecon.core._new import fast_new
 from crashrecon.core.planar_body import (
     PlanarBody,
     _Body,
-    _Kin,
 )
 from crashrecon.core.planar_results import (
     PlanarImpact,
@@ -55,36 +53,29 @@ _SYSTEM_VECTORS = (
 
 
 def _outputs(
-    dest: dict[str, Any],
     b1: _Body,
     b2: _Body,
-    kin: _Kin,
     cx: Any,
     cy: Any,
     nx: Any,
     ny: Any,
-    tx: Any,
     pn: Any,
     pt: Any,
     f: Any,
     mu0: Any,
     sliding: Any,
-    inverses: tuple[Any, Any, Any, Any],
-    wn: Any = None,
-    wt: Any = None,
     moments: tuple[Any, Any] | None = None,
 ) -> dict[str, Any]:
     """All outputs from the total impulse ``(P_n, P_t)`` on vehicle 2 (the paper's procedure).
 
     ``f`` is ``1 + k``; ``moments`` the lever-arm yaw impulses on the vehicles
     (instead of ``r × P``). The formulas are those of every planar impact,
-    :func:`crashrecon.core._planar_kernels.outputs`; ``dest``, ``kin``, ``tx``,
-    ``inverses``, ``wn`` and ``wt`` are implied by the other inputs and not read.
+    :func:`crashrecon.core._planar_kernels.outputs`. Returns name → array of the
+    broadcast shape, a vector as an array ``(2, *shape)`` (as :func:`_build` reads them).
     """
     bodies = [getattr(b, key) for b in (b1, b2) for key in _BODY_FIELDS]
-    return _planar_solve.outputs(
-        bodies, cx, cy, b2.fixed, nx, ny, pn, pt, f, mu0, sliding, moments
-    )
+    out = _planar_solve.outputs(bodies, cx, cy, b2.fixed, nx, ny, pn, pt, f, mu0, sliding, moments)
+    return {k: np.stack(v) if isinstance(v, tuple) else v for k, v in out.items()}
 
 
 _BODY_FIELDS = ("m", "J", "x", "y", "heading", "vx", "vy", "w")
@@ -254,65 +245,6 @@ def _getter(full: dict[str, Any], shape: tuple[int, ...], last: tuple[int, ...])
         return val if val.shape == shape else np.broadcast_to(val, shape)
 
     return get
-
-
-def _store(
-    full: dict[str, Any],
-    res: dict[str, Any],
-    sl: slice,
-    shape: tuple[int, ...],
-    dest: dict[str, Any],
-) -> None:
-    """Put one block's outputs into the full arrays (vectors as ``(2, *shape)``).
-
-    The first block (``full`` empty) allocates them. An output without the
-    blocked axis depends on unblocked inputs only, so it is the same in every
-    block: it is kept once at its own shape and broadcast (read-only, no copy)
-    when the result is built. An output already computed into its view of
-    ``dest`` is not copied again.
-    """
-    nd = len(shape)
-    for key, val in res.items():
-        view = dest.get(key)
-        if view is not None:
-            if isinstance(val, tuple):
-                for v, t in zip(val, view, strict=True):
-                    if v is not t:
-                        t[...] = v
-            elif val is not view:
-                view[...] = val
-            continue
-        first = val[0] if isinstance(val, tuple) else val
-        if key not in full:
-            if isinstance(val, tuple):
-                small = np.ndim(val[0]) < nd or np.ndim(val[1]) < nd
-            else:
-                small = np.ndim(val) < nd
-            if nd and not small:
-                small = np.shape(first)[0] == 1 and shape[0] > 1
-            if small or nd == 0:
-                full[key] = val if isinstance(val, tuple) else np.asarray(val)
-                continue
-            if isinstance(val, tuple):
-                full[key] = np.empty((2, *shape))
-            else:
-                full[key] = np.empty(shape, np.result_type(val))
-        target = full[key]
-        if isinstance(target, tuple) or target.shape != (
-            (2, *shape) if isinstance(val, tuple) else shape
-        ):
-            continue
-        idx = (sl,) if nd else ()
-        if isinstance(val, tuple):
-            target[(0, *idx)] = val[0]
-            target[(1, *idx)] = val[1]
-        else:
-            target[idx] = val
-
-
-#: Kept for callers that set it: the threads take ranges of samples
-#: (:data:`crashrecon.core._ranges.TASK_SIZE`); results never depend on it.
-_THREAD_GROUP = 2
 
 
 def _block_shape(*arrays: Any) -> tuple[int, ...]:

@@ -27,6 +27,7 @@ import numpy as np
 from crashrecon.core import _planar_kernels as _k
 from crashrecon.core import _ranges
 from crashrecon.core._inputs import flat, readonly
+from crashrecon.core.planar_body import _index_text
 from crashrecon.errors import CrashReconError, InputError, NoSolutionError
 
 #: Inputs of :func:`_planar_kernels.impulse` (keys of ``planar._prepare``'s arrays).
@@ -136,17 +137,6 @@ def _allocate(
 
 
 # --------------------------------------------------------------------------- errors
-
-
-def _index_text(mask: np.ndarray, offset: int) -> str:
-    if mask.ndim == 0:
-        return ""
-    idx = [int(i) for i in np.argwhere(mask)[0]]
-    idx[0] += offset
-    more = int(mask.sum()) - 1
-    return (
-        f" (sample {tuple(idx) if len(idx) > 1 else idx[0]}{f', and {more} more' if more else ''})"
-    )
 
 
 def make_error(

@@ -312,8 +312,3 @@ class _Kin:
     r2y: Any
     wx: Any
     wy: Any
-
-
-#: No output targets: every operation allocates its result (a single block,
-#: the first block of many, or an analysis that is not blocked).
-_NO_DEST: dict[str, Any] = {}

@@ -23,14 +23,12 @@ from crashrecon.core._planar_blocks import (
     _block_shape,
     _build,
     _outputs,
-    _store,
 )
 from crashrecon.core._planar_kernels import contact_normal, contact_velocity, inverse_mass
 from crashrecon.core.planar import (
     _body_arrays,
 )
 from crashrecon.core.planar_body import (
-    _NO_DEST,
     PlanarBody,
     _Body,
     _check_pair,
@@ -469,13 +467,10 @@ def impact_paper(
     shape = _block_shape(
         *_body_arrays("a_", b1).values(), *_body_arrays("b_", b2).values(), cx, cy, pcx, k
     )
-    inverses = (1.0 / b1.m, 1.0 / b1.J, 1.0 / b2.m, None if fixed2 else 1.0 / b2.J)
-    out = _outputs(
-        _NO_DEST, b1, b2, kin, cx, cy, nx, ny, tx, f * pnc, f * ptc, f, ratio,
-        np.zeros(np.shape(pnc), dtype=bool), inverses, moments=(f * m1c, f * m2c),
+    full = _outputs(
+        b1, b2, cx, cy, nx, ny, f * pnc, f * ptc, f, ratio,
+        np.zeros(np.shape(pnc), dtype=bool), moments=(f * m1c, f * m2c),
     )  # fmt: skip
-    full: dict[str, Any] = {}
-    _store(full, out, slice(None), shape, _NO_DEST)
     res = _build(full, fixed2, k, np.asarray(np.inf), shape, body1, body2, c)
     direction_out = np.arctan2(pcy, pcx)
     assumed = np.arctan2(ey, ex)
