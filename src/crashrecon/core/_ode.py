@@ -12,10 +12,16 @@ The method is Dormand and Prince's DOP853 as Hairer, Nørsett and Wanner give it
 method to ``4·eps``). ``tests/test_ode.py`` holds it to ``solve_ivp`` and to
 closed-form solutions.
 
+Not done (``dop853``'s Notes list them): ``first_step``, backward time,
+``rtol`` per component, non-terminal events, ``t_eval``.
+
 References
 ----------
 E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary Differential Equations
-I: Nonstiff Problems*, 2nd ed., Springer 1993, §II.4–II.6 and §II.10.
+I: Nonstiff Problems*, 2nd ed., Springer 1993: §II.4 (step-size control and
+the starting step), §II.5 (Dormand and Prince's 8th-order method), §II.6
+(its 7th-order dense output, p. 194) and §II.10 (the code DOP853 and its
+error estimator of orders 5 and 3, p. 254).
 R. P. Brent, *Algorithms for Minimization without Derivatives*, ch. 4 (1973).
 """
 
@@ -29,13 +35,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from crashrecon.errors import ConvergenceError
+from crashrecon.errors import ConvergenceError, InputError, excerpt
 
-__all__ = ["OdeRun", "brentq", "dop853"]
+__all__ = ["MIN_RTOL", "OdeRun", "brentq", "dop853"]
 
 Array = NDArray[np.float64]
 
 EPS = float(np.finfo(float).eps)
+#: Smallest ``rtol`` (solve_ivp's floor, 100·eps): below it the error estimate is round-off.
+MIN_RTOL = 100 * EPS
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 _N_STAGES = 12  # stages of a step; stages 13–15 only for the dense output
 _TOO_SMALL_STEP = "Required step size is less than spacing between numbers."
@@ -313,10 +321,25 @@ class _Dense:
         return y.T
 
 
+class _Constant:
+    """The dense output of a zero-length span: ``y0`` at every time."""
+
+    __slots__ = ("y_old",)
+
+    def __init__(self, y: Array):
+        self.y_old = y
+
+    def __call__(self, t: float | Array) -> Array:
+        t = np.asarray(t, dtype=float)
+        if t.ndim == 0:
+            return self.y_old.copy()
+        return np.repeat(self.y_old[:, None], t.size, axis=1)
+
+
 class DenseSolution:
     """The solution between the first and the last step, from the steps' interpolants."""
 
-    def __init__(self, ts: Array, pieces: list[_Dense]):
+    def __init__(self, ts: Array, pieces: list[_Dense | _Constant]):
         self.ts, self.pieces = ts, pieces
 
     def __call__(self, t: float | Array) -> Array:
@@ -364,11 +387,18 @@ class OdeRun:
 def _initial_step(fun, t0, y0, f0, t_bound, max_step, rtol, atol) -> float:
     """Hairer–Nørsett–Wanner's starting step (§II.4), for an error estimator of order 7."""
     length = abs(t_bound - t0)
-    if length == 0.0:
+    if length == 0.0:  # pragma: no cover - dop853 takes a zero-length span apart
         return 0.0
     scale = atol + np.abs(y0) * rtol
-    d0, d1 = _rms(y0 / scale), _rms(f0 / scale)
+    with np.errstate(over="ignore"):  # an overflow to inf is refused just below
+        d0, d1 = _rms(y0 / scale), _rms(f0 / scale)
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    if not h0 > 0:
+        # |f0|/scale overflowed to inf (solve_ivp divides by zero here and ends with status -1)
+        raise ConvergenceError(
+            f"dop853: no initial step: fun(t0, y0) = {excerpt(f0.tolist())} "
+            "is too large against atol + rtol·|y0|"
+        )
     h0 = min(h0, length)
     f1 = fun(t0 + h0, y0 + h0 * f0)
     d2 = _rms((f1 - f0) / scale) / h0
@@ -386,6 +416,7 @@ def dop853(
     rtol: float = 1e-3,
     atol: Any = 1e-6,
     max_step: float = math.inf,
+    max_steps: int = 1_000_000,
 ) -> OdeRun:
     """Integrate ``y' = fun(t, y)`` forward from ``t_span[0]`` until ``t_span[1]`` or an event.
 
@@ -393,31 +424,86 @@ def dop853(
     function ``g(t, y)`` whose sign change in a step matches the function's
     ``direction`` attribute (+1 rising, −1 falling, 0 either). The root is
     located on the dense output by Brent's method (``xtol = rtol = 4·eps``).
+    As in ``solve_ivp``, an event function that is zero at ``t0`` fires there
+    (the sign test is ``g_old <= 0 <= g_new`` for a rise), and a zero-length
+    span (``t_bound == t0``) gives ``t = [t0, t0]``, status 0 (or 1 for such an
+    event) and a ``sol`` that is the constant ``y0``.
 
     Parameters
     ----------
     fun
         Right-hand side, returning shape (n,).
     t_span
-        ``(t0, t_bound)``, ``t_bound > t0``.
+        ``(t0, t_bound)``, finite, ``t_bound >= t0``.
     y0
-        Initial state, shape (n,).
+        Initial state, finite, shape (n,) with n >= 1; ``fun(t0, y0)`` must be
+        finite too.
     events
         Event functions, each with an optional ``direction`` attribute.
     rtol, atol
-        Local error tolerances (``atol`` scalar or shape (n,)); the error is
-        kept below ``atol + rtol·|y|`` in the RMS norm.
+        Local error tolerances: ``rtol`` a scalar >= 100·eps (2.22e-14),
+        ``atol`` >= 0, scalar or shape (n,); the error is kept below
+        ``atol + rtol·|y|`` in the RMS norm.
     max_step
-        Largest step.
+        Largest step, > 0.
+    max_steps
+        Largest number of accepted steps (a ``max_step`` far below the span
+        ends with an error instead of running for hours).
 
     Returns
     -------
     OdeRun
+        ``status`` −1 (with ``solve_ivp``'s message) when the step size falls
+        below ten times the spacing of floating-point numbers at ``t``, which
+        is also how a right-hand side that turns NaN or inf during the run ends.
+
+    Raises
+    ------
+    InputError
+        A non-finite or empty ``y0``, a non-finite ``fun(t0, y0)``,
+        ``t_bound < t0``, ``atol`` 0 where ``y0`` is 0, or ``rtol``, ``atol``,
+        ``max_step``, ``max_steps`` out of range.
+    ConvergenceError
+        More than ``max_steps`` steps; no initial step (``fun(t0, y0)`` so
+        large that its scaled norm overflows); an event root Brent's method
+        cannot locate (a non-finite event function).
+
+    Notes
+    -----
+    What ``solve_ivp`` has and this does not: ``first_step`` (the initial step
+    is always Hairer's estimate), backward integration (``t_bound < t0``),
+    ``rtol`` per component, non-terminal events, ``t_eval``, ``vectorized``,
+    complex ``y``, and the ``nfev``/``njev`` counts. ``rtol`` below 100·eps is
+    refused where ``solve_ivp`` raises it to 100·eps with a warning.
     """
     t0, t_bound = float(t_span[0]), float(t_span[1])
+    if not (math.isfinite(t0) and math.isfinite(t_bound)) or t_bound < t0:
+        raise InputError(
+            "t_span",
+            f"({t0!r}, {t_bound!r})",
+            reason="need finite t0 <= t_bound (forward time only)",
+        )
     y = np.asarray(y0, dtype=float)
-    rtol = max(float(rtol), 100 * EPS)
+    if y.ndim != 1 or y.size == 0:
+        raise InputError("y0", f"shape {y.shape}", reason="need shape (n,) with n >= 1")
+    if not np.all(np.isfinite(y)):
+        raise InputError("y0", excerpt(y.tolist()), reason="need finite values")
+    rtol = float(rtol)
+    if not MIN_RTOL <= rtol < math.inf:
+        raise InputError("rtol", repr(rtol), f"[{MIN_RTOL!r} (100·eps), inf)")
     atol = np.asarray(atol, dtype=float)
+    if atol.shape not in ((), y.shape) or not np.all((atol >= 0) & np.isfinite(atol)):
+        raise InputError("atol", excerpt(atol.tolist()), f"finite >= 0, scalar or shape {y.shape}")
+    if np.any(atol + rtol * np.abs(y) == 0):
+        # no error scale: the initial step is 0/0 (solve_ivp loops for ever on it)
+        raise InputError(
+            "atol", excerpt(atol.tolist()), reason="need atol > 0 where y0 is 0 (no error scale)"
+        )
+    max_step = float(max_step)
+    if not max_step > 0:
+        raise InputError("max_step", repr(max_step), "(0, inf]")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        raise InputError("max_steps", repr(max_steps), "integers >= 1")
 
     def f_of(t: float, yy: Array) -> Array:
         return np.asarray(fun(t, yy), dtype=float)
@@ -425,7 +511,12 @@ def dop853(
     n = y.size
     t = t0
     f = f_of(t, y)
-    h_abs = _initial_step(f_of, t, y, f, t_bound, max_step, rtol, atol)
+    if f.shape != y.shape or not np.all(np.isfinite(f)):
+        raise InputError(
+            "fun(t0, y0)", excerpt(f.tolist()), reason=f"need finite values of shape {y.shape}"
+        )
+    if t0 < t_bound:
+        h_abs = _initial_step(f_of, t, y, f, t_bound, max_step, rtol, atol)
     k = np.empty((16, n))
     directions = np.array([float(getattr(e, "direction", 0.0)) for e in events])
     g = [float(e(t, y)) for e in events]
@@ -434,58 +525,71 @@ def dop853(
     status = None
     message = ""
     while status is None:
-        if t == t_bound:  # pragma: no cover - the loop stops at t_bound below
+        if t == t_bound:
+            # only for t_bound == t0 (a step reaching t_bound ends the loop below):
+            # solve_ivp's one step of length 0, the constant y0 as its dense output
             status = 0
-            break
-        # --- one accepted step (Hairer's step-size control, as solve_ivp's)
-        min_step = 10 * abs(math.nextafter(t, math.inf) - t)
-        h_abs = min(max(h_abs, min_step), max_step)
-        rejected = False
-        while True:
-            if h_abs < min_step:
-                status, message = -1, _TOO_SMALL_STEP
-                break
-            t_new = min(t + h_abs, t_bound)
-            h = t_new - t
-            h_abs = abs(h)
-            k[0] = f
-            for s in range(1, _N_STAGES):
-                k[s] = f_of(t + _C_STEP[s] * h, y + np.dot(k[:s].T, _A_STEP[s, :s]) * h)
-            y_new = y + h * np.dot(k[:_N_STAGES].T, _B_ARR)
-            f_new = f_of(t + h, y_new)
-            k[_N_STAGES] = f_new
-            scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-            kk = k[: _N_STAGES + 1].T
-            err5 = np.linalg.norm(np.dot(kk, _E5_ARR) / scale) ** 2
-            err3 = np.linalg.norm(np.dot(kk, _E3_ARR) / scale) ** 2
-            if err5 == 0 and err3 == 0:
-                error = 0.0
-            else:
-                error = abs(h) * err5 / math.sqrt((err5 + 0.01 * err3) * n)
-            if error < 1:
-                factor = (
-                    _MAX_FACTOR if error == 0 else min(_MAX_FACTOR, _SAFETY * error ** (-1 / 8))
+            t_old = t
+            piece: _Dense | _Constant = _Constant(y)
+        else:
+            if len(pieces) >= max_steps:
+                raise ConvergenceError(
+                    f"dop853: {max_steps} steps reached at t = {t!r} of "
+                    f"[{t0!r}, {t_bound!r}] (max_step = {max_step!r}); "
+                    "raise max_steps or max_step",
+                    field="max_steps",
                 )
-                h_abs *= min(1.0, factor) if rejected else factor
+            # --- one accepted step (Hairer's step-size control, as solve_ivp's)
+            min_step = 10 * abs(math.nextafter(t, math.inf) - t)
+            h_abs = min(max(h_abs, min_step), max_step)
+            rejected = False
+            while True:
+                if not h_abs >= min_step:  # also a NaN step (from a NaN error estimate)
+                    status, message = -1, _TOO_SMALL_STEP
+                    break
+                t_new = min(t + h_abs, t_bound)
+                h = t_new - t
+                h_abs = abs(h)
+                k[0] = f
+                for s in range(1, _N_STAGES):
+                    k[s] = f_of(t + _C_STEP[s] * h, y + np.dot(k[:s].T, _A_STEP[s, :s]) * h)
+                y_new = y + h * np.dot(k[:_N_STAGES].T, _B_ARR)
+                f_new = f_of(t + h, y_new)
+                k[_N_STAGES] = f_new
+                scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+                kk = k[: _N_STAGES + 1].T
+                err5 = np.linalg.norm(np.dot(kk, _E5_ARR) / scale) ** 2
+                err3 = np.linalg.norm(np.dot(kk, _E3_ARR) / scale) ** 2
+                if err5 == 0 and err3 == 0:
+                    error = 0.0
+                else:
+                    error = abs(h) * err5 / math.sqrt((err5 + 0.01 * err3) * n)
+                if error < 1:
+                    factor = (
+                        _MAX_FACTOR
+                        if error == 0
+                        else min(_MAX_FACTOR, _SAFETY * error ** (-1 / 8))
+                    )
+                    h_abs *= min(1.0, factor) if rejected else factor
+                    break
+                h_abs *= max(_MIN_FACTOR, _SAFETY * error ** (-1 / 8))
+                rejected = True
+            if status == -1:
                 break
-            h_abs *= max(_MIN_FACTOR, _SAFETY * error ** (-1 / 8))
-            rejected = True
-        if status == -1:
-            break
-        t_old, y_old, f_old = t, y, f
-        t, y, f = t_new, y_new, f_new
-        if t - t_bound >= 0:
-            status = 0
-        # --- dense output of the step: three more stages
-        for s, (a, c) in enumerate(zip(_A_EXTRA, _C_EXTRA, strict=True), start=_N_STAGES + 1):
-            k[s] = f_of(t_old + c * h, y_old + np.dot(k[:s].T, a[:s]) * h)
-        dy = y - y_old
-        fd = np.empty((7, n))
-        fd[0] = dy
-        fd[1] = h * f_old - dy
-        fd[2] = 2 * dy - h * (f + f_old)
-        fd[3:] = h * np.dot(_D_ARR, k)
-        piece = _Dense(t_old, t, y_old, fd)
+            t_old, y_old, f_old = t, y, f
+            t, y, f = t_new, y_new, f_new
+            if t - t_bound >= 0:
+                status = 0
+            # --- dense output of the step: three more stages
+            for s, (a, c) in enumerate(zip(_A_EXTRA, _C_EXTRA, strict=True), start=_N_STAGES + 1):
+                k[s] = f_of(t_old + c * h, y_old + np.dot(k[:s].T, a[:s]) * h)
+            dy = y - y_old
+            fd = np.empty((7, n))
+            fd[0] = dy
+            fd[1] = h * f_old - dy
+            fd[2] = 2 * dy - h * (f + f_old)
+            fd[3:] = h * np.dot(_D_ARR, k)
+            piece = _Dense(t_old, t, y_old, fd)
         pieces.append(piece)
         # --- events: sign changes in the step's direction, the earliest root ends the run
         if events:
@@ -545,21 +649,26 @@ def brentq(
 
     Inverse quadratic interpolation, secant or bisection, as R. P. Brent's
     ``zero`` (1973) and SciPy's ``brentq``: the result is within
-    ``xtol + rtol·|x|`` of a sign change of ``f``.
+    ``xtol + rtol·|x|`` of a sign change of ``f``. Signs are compared by the
+    sign bit, not by the product ``f(a)·f(b)``, which underflows to 0 for tiny
+    values (``1e-170·1e-170``) and would pass a bracket without a sign change.
 
     Raises
     ------
     ConvergenceError
-        ``f(a)`` and ``f(b)`` of the same sign, or no convergence in ``maxiter``.
+        ``f(a)`` and ``f(b)`` of the same sign, a value of ``f`` that is not
+        finite, or no convergence in ``maxiter``.
     """
     xpre, xcur = float(a), float(b)
-    fpre, fcur = float(f(xpre)), float(f(xcur))
-    if fpre * fcur > 0:
-        raise ConvergenceError(f"brentq: f({a:g}) and f({b:g}) have the same sign")
+    fpre, fcur = _finite_value(f, xpre), _finite_value(f, xcur)
     if fpre == 0:
         return xpre
     if fcur == 0:
         return xcur
+    if math.copysign(1.0, fpre) == math.copysign(1.0, fcur):
+        raise ConvergenceError(
+            f"brentq: f({xpre!r}) = {fpre!r} and f({xcur!r}) = {fcur!r} have the same sign"
+        )
     xblk = fblk = spre = scur = 0.0
     for _ in range(maxiter):
         if fpre != 0 and fcur != 0 and math.copysign(1.0, fpre) != math.copysign(1.0, fcur):
@@ -587,5 +696,13 @@ def brentq(
             spre = scur = sbis
         xpre, fpre = xcur, fcur
         xcur += scur if abs(scur) > delta else (delta if sbis > 0 else -delta)
-        fcur = float(f(xcur))
-    raise ConvergenceError(f"brentq: no convergence in {maxiter} iterations on [{a:g}, {b:g}]")
+        fcur = _finite_value(f, xcur)
+    raise ConvergenceError(f"brentq: no convergence in {maxiter} iterations on [{a!r}, {b!r}]")
+
+
+def _finite_value(f: Callable[[float], float], x: float) -> float:
+    """``f(x)`` as a float; a NaN or inf would steer the iteration anywhere."""
+    value = float(f(x))
+    if not math.isfinite(value):
+        raise ConvergenceError(f"brentq: f({x!r}) = {value!r} is not finite")
+    return value

@@ -26,7 +26,7 @@ from crashrecon.core._checks import (
     check_positive,
     check_positive_or_inf,
 )
-from crashrecon.core._ode import brentq, dop853
+from crashrecon.core._ode import MIN_RTOL, brentq, dop853
 from crashrecon.core._result import Result
 from crashrecon.core.spring_laws import (
     CrushLaw,
@@ -650,7 +650,8 @@ class _Line:
         turns = []
         for j in range(n - 1):
             w = ys[n + j] - ys[n + j + 1]
-            for k in np.nonzero(w[:-1] * w[1:] < 0)[0].tolist():
+            # signs, not the product w[k]·w[k+1], which underflows to 0 for tiny speeds
+            for k in np.nonzero(np.sign(w[:-1]) * np.sign(w[1:]) < 0)[0].tolist():
                 turns.append(
                     brentq(lambda tt, j=j: _rel_speed(sol.sol(tt), n, j), ts[k], ts[k + 1])
                 )
@@ -974,7 +975,7 @@ def simulate_line(
     except ValueError as exc:
         raise InputError("gaps", f"shape {g.shape}", f"scalar or shape ({m.size - 1},)") from exc
     pairs = _pair_laws(laws, m.size - 1)
-    rtol_f = float(check_in_range(rtol, "rtol", 1e-14, 1e-3))
+    rtol_f = float(check_in_range(rtol, "rtol", MIN_RTOL, 1e-3))  # dop853 refuses less
     atol_f = float(check_positive(atol, "atol"))
     max_step_f = float(check_positive_or_inf(max_step, "max_step", "s"))
     max_time_f = float(check_positive(max_time, "max_time", "s"))
