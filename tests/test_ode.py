@@ -249,6 +249,8 @@ def test_dop853_refuses_an_atol_of_zero_on_a_zero_component():
 def test_dop853_refuses_rtol_below_its_floor_and_spring_line_states_it():
     with pytest.raises(InputError, match=r"^rtol 1e-14 .*2\.220446049250313e-14"):
         dop853(_decay, (0.0, 1.0), [1.0], rtol=1e-14)
+    with pytest.raises(InputError, match=r"^rtol .*scalar"):
+        dop853(_decay, (0.0, 1.0), [1.0, 2.0], rtol=[1e-6, 1e-8])
     run = dop853(_decay, (0.0, 1.0), [1.0], rtol=MIN_RTOL, atol=1e-300)
     assert run.y[0, -1] == pytest.approx(math.exp(-1.0), rel=1e-12)
     with pytest.raises(InputError, match=r"^rtol 1e-14 is outside \[2\.22045e-14, 0\.001\]"):

@@ -386,9 +386,7 @@ class OdeRun:
 
 def _initial_step(fun, t0, y0, f0, t_bound, max_step, rtol, atol) -> float:
     """Hairer–Nørsett–Wanner's starting step (§II.4), for an error estimator of order 7."""
-    length = abs(t_bound - t0)
-    if length == 0.0:  # pragma: no cover - dop853 takes a zero-length span apart
-        return 0.0
+    length = t_bound - t0  # > 0: dop853 takes a zero-length span apart
     scale = atol + np.abs(y0) * rtol
     with np.errstate(over="ignore"):  # an overflow to inf is refused just below
         d0, d1 = _rms(y0 / scale), _rms(f0 / scale)
@@ -488,6 +486,8 @@ def dop853(
         raise InputError("y0", f"shape {y.shape}", reason="need shape (n,) with n >= 1")
     if not np.all(np.isfinite(y)):
         raise InputError("y0", excerpt(y.tolist()), reason="need finite values")
+    if np.ndim(rtol) != 0:
+        raise InputError("rtol", excerpt(np.asarray(rtol).tolist()), reason="need a scalar")
     rtol = float(rtol)
     if not MIN_RTOL <= rtol < math.inf:
         raise InputError("rtol", repr(rtol), f"[{MIN_RTOL!r} (100·eps), inf)")
