@@ -59,7 +59,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 from crashrecon.core._checks import check_nonnegative, check_positive
 from crashrecon.core._inputs import Array
@@ -677,9 +676,11 @@ class RunoutSpeed(Result):
         Itemised work of the resistances, J.
     round_trip_distance
         With ``round_trip=True``: the distance the forward run-out
-        (:func:`runout_distance`) from this energy covers on the same path, m.
-        It equals the path's length (``Σ L``) where the two integrations agree:
-        a check of the backward solution, not a second result. Else ``None``.
+        (:func:`runout_distance`) from this energy covers on the same path (its
+        last surface continued to rest), m. Where the path ends at rest
+        (``end_speed = 0``) it equals the path's length ``Σ L`` when the two
+        integrations agree: a check of the backward solution, not a second
+        result; with ``end_speed > 0`` it is longer. Else ``None``.
     """
 
     initial_speed: Array
@@ -893,6 +894,8 @@ def speed_for_distance(
         hi *= 2.0
     else:  # pragma: no cover
         raise ConvergenceError("could not bracket the initial speed")
+    from scipy.optimize import brentq  # here: scipy.optimize takes ~0.3 s to import
+
     return float(brentq(miss, 0.0, hi, xtol=xtol, rtol=1e-12))
 
 
@@ -941,4 +944,6 @@ def friction_scale_for_distance(
         hi *= 2.0
     else:  # pragma: no cover
         raise ConvergenceError("could not bracket the friction factor")
+    from scipy.optimize import brentq  # here: scipy.optimize takes ~0.3 s to import
+
     return float(brentq(miss, 0.0, hi, xtol=xtol, rtol=1e-12))
