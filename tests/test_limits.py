@@ -102,15 +102,24 @@ def test_memory_available_reads_meminfo_and_falls_back_to_none(tmp_path):
 
 
 def test_monte_carlo_estimate_counts_inputs_flags_and_kept_outputs():
+    from crashrecon._mc_stream import NARROW_AT
+
     # one input, one analysis of 3 outputs, none named, chunk 10, 1 worker, 10**6 samples:
-    # 8 B input + 1 B flag per sample; 3 outputs x 8 B = 24 MB <= budget: all kept;
-    # windows 6.5 % of that; in flight 3 x 8 B x 10 x (1 + 3)
+    # 1 B flag per sample; the 8 MB of input and 3 outputs x 8 B = 24 MB fit the budget:
+    # all kept; three windows of at most 2 x NARROW_AT values per output (each window
+    # ±6 σ of a rank, σ <= √N/2, is narrower); in flight 3 x 8 B x 10 x (1 + 3)
     n = 10**6
-    expected = n * 9 + 24 * n + 0.065 * 24 * n + 3 * 8 * 10 * 4
+    windows = 3 * 8 * 3 * 2 * NARROW_AT
+    expected = n + 8 * n + 24 * n + windows + 3 * 8 * 10 * 4
     assert monte_carlo_bytes(n, 1, [(3, 0)], 10) == pytest.approx(expected, rel=1e-12)
-    # past the budget only the named outputs are kept
+    # past the budget only the named outputs are kept, and the inputs are not
     small = monte_carlo_bytes(n, 1, [(3, 1)], 10, keep_budget=1)
-    assert small == pytest.approx(n * 9 + 8 * n + 0.065 * 24 * n + 960, rel=1e-12)
+    assert small == pytest.approx(n + 8 * n + windows + 960, rel=1e-12)
+    # streamed: past the budget the estimate grows by the flags (1 B per sample and
+    # analysis) and the windows (~√N) only: 10⁸ samples of 15 inputs and 100 outputs
+    # under 1 GiB, where keeping the inputs alone would take 12 GB
+    big = [monte_carlo_bytes(m, 15, [(100, 0)], 131_072) for m in (10**7, 10**8)]
+    assert big[0] < big[1] < 2**30
 
 
 def test_a_monte_carlo_run_that_does_not_fit_is_refused_with_the_estimate(monkeypatch):

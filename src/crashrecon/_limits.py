@@ -271,27 +271,35 @@ def monte_carlo_bytes(
     samples, chunk_size, workers
         As given to the run.
     inputs
-        Number of uncertain inputs (each keeps one float per sample).
+        Number of uncertain inputs.
     outputs
         Per analysis: (numbers it outputs, how many of them the case names).
     keep_budget
-        Bytes below which every output's samples are kept
-        (``uncertainty.KEEP_BUDGET``).
+        Bytes below which every output's samples (and the drawn inputs) are
+        kept (``uncertainty.KEEP_BUDGET``, ``keep_samples="auto"``).
 
     Notes
     -----
-    Held for the whole run: the drawn inputs (8 bytes a sample each), one
-    validity flag per analysis and sample, the samples of kept outputs (all
-    of an analysis's while they fit in ``keep_budget``, else the named ones)
-    and each output's percentile windows (about 6.5 % of its samples). In
-    flight: each worker's chunk, counted three times over for the
-    temporaries of the formulas.
+    As :func:`crashrecon.uncertainty.run_monte_carlo` streams its statistics,
+    held for the whole run are: one validity flag per analysis and sample; the
+    drawn inputs (8 bytes a sample each) while they fit in ``keep_budget``;
+    the samples of kept outputs (all of an analysis's while they fit in
+    ``keep_budget``, else the named ones); and each output's three percentile
+    windows, which are narrowed to ±6 binomial deviations whenever they pass
+    twice what that needs (at least :data:`~crashrecon._mc_stream.NARROW_AT`
+    values), so they grow like √N. In flight: each worker's chunk, counted
+    three times over for the temporaries of the formulas.
     """
-    total = samples * (8.0 * inputs + len(outputs))
+    from crashrecon._mc_stream import NARROW_AT, WINDOW_SIGMAS
+
+    drawn = 8.0 * inputs * samples
+    total = samples * float(len(outputs)) + (drawn if drawn <= keep_budget else 0.0)
+    # the widest window (the median's): 2 × 6 σ of its rank, σ = √(N/4); kept up to twice that
+    window = 8.0 * 3 * 2 * max(NARROW_AT, 2 * WINDOW_SIGMAS * 0.5 * math.sqrt(samples))
     for n_out, n_named in outputs:
         every = 8.0 * n_out * samples
         total += every if every <= keep_budget else 8.0 * n_named * samples
-        total += min(0.065 * every, every)
+        total += n_out * min(window, every)
     in_flight = min(chunk_size, samples) * max(workers, 1)
     total += 3 * 8.0 * in_flight * (inputs + sum(n for n, _ in outputs))
     return total
