@@ -554,3 +554,33 @@ def test_statistics_are_the_same_reduced_on_one_thread_or_two(monkeypatch):
             m.setattr(target, name, broken)
             with pytest.raises(RuntimeError, match="reduction failed"):
                 run_monte_carlo(case, 30_000, seed=4, chunk_size=7_000, sensitivity=None)
+
+
+def test_constant_pieces_reduce_without_the_kernel_to_the_same_statistics(monkeypatch):
+    # a constant output (one value broadcast, or computed equal in every sample) is
+    # reduced in closed form; its statistics are those of all its samples, and a
+    # constant piece of an output that varies elsewhere is counted where it lies
+    import crashrecon._reduce_kernel as kernel
+
+    calls = []
+    real = kernel.reduce
+    monkeypatch.setattr(kernel, "reduce", lambda *a: calls.append(1) or real(*a))
+    const = [np.full(40_000, 3.5), np.broadcast_to(3.5, (50_000,)), np.full(30_000, 3.5)]
+    s = _stream_of(const).stats("x")
+    assert not calls  # the pilot was one value: no piece went through the kernel
+    assert (s.n_valid, s.mean, s.sd, s.p5, s.p50, s.p95) == (120_000, 3.5, 0.0, 3.5, 3.5, 3.5)
+    rng = np.random.default_rng(8)
+    pieces = [
+        rng.normal(10.0, 2.0, 40_000),
+        np.broadcast_to(np.float64(10.01), (300,)),  # inside the median's window
+        np.broadcast_to(np.float64(-5.0), (200,)),  # below every window
+        np.broadcast_to(np.float64(np.nan), (100,)),
+        rng.normal(10.0, 2.0, 40_000),
+    ]
+    s = _stream_of(pieces).stats("x")
+    every = np.concatenate([np.asarray(p) for p in pieces])
+    ok = every[np.isfinite(every)]
+    assert s.n_valid == ok.size
+    assert [s.p5, s.p50, s.p95] == list(np.percentile(ok, [5, 50, 95]))
+    assert s.mean == pytest.approx(ok.mean(), rel=1e-13)
+    assert s.sd == pytest.approx(ok.std(ddof=1), rel=1e-9)

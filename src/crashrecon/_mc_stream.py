@@ -55,12 +55,37 @@ class _Plan:
     def reduce(self, values: Any) -> _Partial:
         from crashrecon._reduce_kernel import reduce
 
-        a = self.prepare(values)
+        v = np.asarray(values)
+        if self.kind != "angle" and v.ndim == 1 and v.size and v.strides[0] == 0:
+            return self._constant(float(v[0]), v.size)  # one value broadcast: no pass at all
+        a = self.prepare(v)
+        if (
+            self.lo[0] == self.hi[2]  # the pilot was one value: every window collapsed to it
+            and a.size
+            and a[0] == self.lo[0]
+            and bool(np.all(a == a[0]))  # one vectorised pass, a fifth of the kernel's time
+        ):
+            return self._constant(float(a[0]), a.size)
         s1, s2, counts, inside = reduce(a, self.shift, np.array(self.lo), np.array(self.hi))
         c = counts.tolist()
         return _Partial(
             int(a.size) - c[0], c[0], [s1], [s2], c[1:4], c[4:7], c[7:10], [[m] for m in inside]
         )
+
+    def _constant(self, x: float, n: int) -> _Partial:
+        """The partial of ``n`` copies of ``x``, as the kernel counts them."""
+        if not math.isfinite(x):
+            return _Partial(nonfinite=n)
+        d = x - self.shift
+        part = _Partial(n=n, s1=[n * d], s2=[n * (d * d)])
+        for j in range(3):
+            lo, hi = self.lo[j], self.hi[j]
+            part.below[j] = n if x < lo else 0
+            part.at_lo[j] = n if x == lo else 0
+            part.at_hi[j] = n if x == hi and hi != lo else 0
+            if lo < x < hi:
+                part.inside[j] = [np.full(n, x)]
+        return part
 
 
 @dataclass

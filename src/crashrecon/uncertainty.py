@@ -467,6 +467,22 @@ def _reduce_pieces(
     return _Reduced(count, merged, kept_arrays, passed, warnings)
 
 
+def _all_stats(streams: dict[str, _Stream], kept: dict[str, np.ndarray]) -> dict[str, OutputStats]:
+    """Each stream's final statistics (its own selection: on the core's threads), in order;
+    the first error (a missed window) is raised as a serial loop would meet it."""
+    items = list(streams.items())
+    done = block_map(lambda i: items[i][1].stats(items[i][0], kept.get(items[i][0])), len(items))
+    out: dict[str, OutputStats] = {}
+    for (k, _), entry in zip(items, done, strict=True):
+        if entry is None:  # not run: an earlier stream's error stopped the map
+            break
+        ok, value = entry  # type: ignore[misc]
+        if not ok:
+            raise value
+        out[k] = value
+    return out
+
+
 def _stat_kind(arr: np.ndarray, path: str, declared) -> str:
     """The kind an output's statistics are shown in: a yes/no array is a ``flag``
     (a share of the draws, never mean ± sd); else the kind its result class declares
@@ -657,9 +673,7 @@ class _Tracker:
                 stream.add(values)
         total = self._compact()
         kept = {k: slot[:total] for k, slot in self.slots.items()}
-        summaries: dict[str, OutputStats] = {}
-        for k, stream in self.streams.items():
-            summaries[k] = stream.stats(k, kept.get(k))
+        summaries = _all_stats(self.streams, kept)
 
         def rebuild(obj: Any, arrays: dict[str, Any], memo: dict[int, Any]) -> Any:
             if isinstance(obj, np.ndarray):
@@ -888,13 +902,18 @@ def _reduced_chunk_job(
     input_plans, analysis_plans = plans
     memo: dict = {}
     inputs: dict[str, Any] = {}
+    planned = [(p, v, input_plans[p]) for p, v in values.items() if input_plans.get(p)]
+    # each input's partial is its own: on the core's threads, as the outputs' are
+    done = block_map(lambda i: planned[i][2].reduce(planned[i][1]), len(planned))
+    reduced = {}
+    for (p, v, plan), entry in zip(planned, done, strict=True):
+        ok, value = entry  # type: ignore[misc]
+        if not ok:
+            raise value
+        memo[(id(v), plan)] = (v, value)
+        reduced[p] = value
     for p, v in values.items():
-        plan = input_plans.get(p)
-        if plan is None:
-            inputs[p] = v
-        else:
-            memo[(id(v), plan)] = (v, plan.reduce(v))
-            inputs[p] = memo[(id(v), plan)][1]
+        inputs[p] = reduced.get(p, v)  # without a plan yet (the pilot): the values
     analyses: dict[str, tuple[Any, np.ndarray, _Reasons]] = {}
     for name, (pieces, mask, reasons) in results.items():
         plan = analysis_plans.get(name)
@@ -1094,10 +1113,16 @@ def run_monte_carlo(
     def absorb(i: int, job: _ChunkSummary) -> None:
         # each chunk is merged into the run's statistics and kept arrays, then dropped
         at = i * chunk_size
+        pilots = [(p, part) for p, part in job.inputs.items() if isinstance(part, np.ndarray)]
+        # the pilot starts each input's stream (each its own: on the core's threads)
+        for entry in block_map(
+            lambda j: input_streams[pilots[j][0]].add(pilots[j][1]), len(pilots)
+        ):
+            ok, value = entry  # type: ignore[misc]
+            if not ok:
+                raise value
         for p, part in job.inputs.items():
-            if isinstance(part, np.ndarray):  # the pilot: starts the stream
-                input_streams[p].add(part)
-            else:
+            if not isinstance(part, np.ndarray):
                 input_streams[p].merge(part)
         for p, v in job.kept_inputs.items():
             inputs_all[p][at : at + sizes[i]] = v
@@ -1197,7 +1222,7 @@ def run_monte_carlo(
         )
 
     try:
-        input_stats = {p: st.stats(p, inputs.get(p)) for p, st in input_streams.items()}
+        input_stats = _all_stats(input_streams, inputs)
     except _WindowMissError:
         return rerun_keeping_all()
     outputs: list[AnalysisOutput] = []
