@@ -1,6 +1,6 @@
-"""The one-pass reduction of a Monte-Carlo output (numba; used by :mod:`crashrecon.uncertainty`).
+"""The reduction of a Monte-Carlo output (numba; used by :mod:`crashrecon.uncertainty`).
 
-One loop over a piece of samples gives everything the exact statistics need
+Three passes over a piece of samples give everything the exact statistics need
 (see :class:`crashrecon.uncertainty._Stream`): the sums of ``x − shift`` and of
 its square, the count of non-finite values, and for each percentile window
 ``[lo, hi]`` the values below it, at each end, and the values strictly inside
@@ -89,44 +89,45 @@ def reduce_piece(x, shift, lo, hi, counts, mid, nmid):  # pragma: no cover - com
         else:
             c2 += (b - t) + s2
         s2 = t
-        # counts: no stores, so the compiler vectorises the loop
-        nf = 0
-        b0 = b1 = b2 = 0
-        e0 = e1 = e2 = 0
-        f0 = f1 = f2 = 0
-        for i in range(start, end):
-            v = x[i]
-            fin = abs(v) < math.inf
-            nf += not fin
-            b0 += fin & (v < lo0)
-            b1 += fin & (v < lo1)
-            b2 += fin & (v < lo2)
-            e0 += v == lo0
-            e1 += v == lo1
-            e2 += v == lo2
-            f0 += two0 & (v == hi0)
-            f1 += two1 & (v == hi1)
-            f2 += two2 & (v == hi2)
-        counts[0] += nf
-        counts[1] += b0
-        counts[2] += b1
-        counts[3] += b2
-        counts[4] += e0
-        counts[5] += e1
-        counts[6] += e2
-        counts[7] += f0
-        counts[8] += f1
-        counts[9] += f2
-        # the values strictly inside (never a non-finite one: both tests fail)
-        for i in range(start, end):
-            v = x[i]
-            mid[0, m0] = v
-            m0 += (v > lo0) & (v < hi0)
-            mid[1, m1] = v
-            m1 += (v > lo1) & (v < hi1)
-            mid[2, m2] = v
-            m2 += (v > lo2) & (v < hi2)
         start = end
+    # counts over the whole piece: no stores, so the compiler vectorises the loop (in
+    # the blocks above it did not: 18 % of the kernel's time went to it)
+    nf = 0
+    b0 = b1 = b2 = 0
+    e0 = e1 = e2 = 0
+    f0 = f1 = f2 = 0
+    for i in range(n):
+        v = x[i]
+        fin = abs(v) < math.inf
+        nf += not fin
+        b0 += fin & (v < lo0)
+        b1 += fin & (v < lo1)
+        b2 += fin & (v < lo2)
+        e0 += v == lo0
+        e1 += v == lo1
+        e2 += v == lo2
+        f0 += two0 & (v == hi0)
+        f1 += two1 & (v == hi1)
+        f2 += two2 & (v == hi2)
+    counts[0] += nf
+    counts[1] += b0
+    counts[2] += b1
+    counts[3] += b2
+    counts[4] += e0
+    counts[5] += e1
+    counts[6] += e2
+    counts[7] += f0
+    counts[8] += f1
+    counts[9] += f2
+    # the values strictly inside (never a non-finite one: both tests fail)
+    for i in range(n):
+        v = x[i]
+        mid[0, m0] = v
+        m0 += (v > lo0) & (v < hi0)
+        mid[1, m1] = v
+        m1 += (v > lo1) & (v < hi1)
+        mid[2, m2] = v
+        m2 += (v > lo2) & (v < hi2)
     nmid[0], nmid[1], nmid[2] = m0, m1, m2
     return s1 + c1, s2 + c2
 
