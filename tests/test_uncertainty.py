@@ -584,3 +584,29 @@ def test_constant_pieces_reduce_without_the_kernel_to_the_same_statistics(monkey
     assert [s.p5, s.p50, s.p95] == list(np.percentile(ok, [5, 50, 95]))
     assert s.mean == pytest.approx(ok.mean(), rel=1e-13)
     assert s.sd == pytest.approx(ok.std(ddof=1), rel=1e-9)
+
+
+@pytest.mark.parametrize("chunk_size", [7_000, 6_999])
+def test_the_draw_masks_are_the_same_kept_as_bits_or_as_bytes(chunk_size):
+    # the validity of each draw is kept one bit a draw where chunks start on whole
+    # bytes; a chunk size that is not a multiple of 8 keeps a byte a draw: same masks
+    from crashrecon.uncertainty import DrawMasks, _DrawMask
+
+    n = 30_001
+    mc = run_monte_carlo(
+        _case(v1="{uniform: {low: 0 m/s, high: 10 m/s}}", v2="4 m/s"), n, seed=5,
+        chunk_size=chunk_size, sensitivity=None, keep_inputs=True,
+    )  # fmt: skip
+    assert isinstance(mc.valid, DrawMasks) and list(mc.valid) == ["rear"]
+    assert mc.valid.masks["rear"].packed == (chunk_size % 8 == 0)
+    mask = mc.valid["rear"]
+    assert mask.dtype == bool and mask.shape == (n,)
+    np.testing.assert_array_equal(mask, mc.inputs["analyses.rear.v1"] >= 4.0)
+    assert 0 < mask.sum() < n
+    mask[:] = False  # a read is a copy: the result keeps its masks
+    assert mc.valid["rear"].sum() > 0
+    # packing round trip at every length around whole bytes
+    rng = np.random.default_rng(2)
+    for size in (1, 7, 8, 9, 16, 1001):
+        bits = rng.random(size) < 0.5
+        np.testing.assert_array_equal(_DrawMask.of(bits).array(), bits)

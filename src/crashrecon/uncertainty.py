@@ -39,7 +39,7 @@ import dataclasses
 import math
 import re
 from collections import Counter
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -737,6 +737,57 @@ def _samplewise(value: Any, n: int) -> np.ndarray:
 # Results
 
 
+class _DrawMask:
+    """Which of ``n`` draws an analysis solved, one bit a draw (``np.packbits``) where the
+    chunks start on whole bytes (a chunk size that is a multiple of 8), else one byte."""
+
+    def __init__(self, n: int, chunk_size: int) -> None:
+        self.n = n
+        self.packed = chunk_size % 8 == 0
+        self.data = np.zeros((n + 7) // 8 if self.packed else n, np.uint8 if self.packed else bool)
+
+    @classmethod
+    def of(cls, mask: np.ndarray) -> _DrawMask:
+        out = cls(mask.size, 8)
+        out.set(0, mask)
+        return out
+
+    def set(self, at: int, mask: np.ndarray) -> None:
+        """The draws ``at`` to ``at + mask.size`` (``at`` a chunk's start)."""
+        if self.packed:
+            self.data[at // 8 : at // 8 + (mask.size + 7) // 8] = np.packbits(mask)
+        else:
+            self.data[at : at + mask.size] = mask
+
+    def array(self) -> np.ndarray:
+        if self.packed:
+            return np.unpackbits(self.data, count=self.n).astype(bool)
+        return self.data.copy()
+
+
+class DrawMasks(Mapping):
+    """Per analysis, a boolean mask over the draws done (``name → array``).
+
+    Held one bit a draw, so that 10⁸ draws of two analyses take 25 MB, not
+    200 MB; each read unpacks a new boolean array.
+    """
+
+    def __init__(self, masks: dict[str, _DrawMask]) -> None:
+        self.masks = masks
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.masks[name].array()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.masks)
+
+    def __len__(self) -> int:
+        return len(self.masks)
+
+    def __repr__(self) -> str:
+        return f"DrawMasks({', '.join(self.masks)})"
+
+
 @dataclass(frozen=True)
 class InvalidCount:
     """Samples an analysis could not solve, by reason."""
@@ -798,7 +849,8 @@ class MonteCarloResult:
         :func:`run_monte_carlo`), else its :class:`OutputStats`; table and check
         cells hold the :class:`OutputStats` of what they show.
     valid
-        Per analysis, a boolean mask over the samples done.
+        Per analysis, a boolean mask over the samples done (a :class:`DrawMasks`:
+        kept one bit a draw, each mask a new array when read).
     inputs
         The sampled inputs by path (SI), where kept (``keep_inputs`` of
         :func:`run_monte_carlo`); ``input_stats`` has their statistics always.
@@ -813,7 +865,7 @@ class MonteCarloResult:
     interrupted: bool
     inputs: dict[str, np.ndarray] = field(repr=False)
     outputs: list[AnalysisOutput] = field(repr=False)
-    valid: dict[str, np.ndarray] = field(repr=False)
+    valid: Mapping[str, np.ndarray] = field(repr=False)
     stats: tuple[OutputStats, ...]
     invalid: tuple[InvalidCount, ...]
     probabilities: tuple[ProbabilityAnswer, ...] = ()
@@ -1098,7 +1150,7 @@ def run_monte_carlo(
         )
     inputs_all = {p: np.empty(samples) for p in dists} if keep_inputs else {}
     input_streams = {p: _Stream(d.kind) for p, d in dists.items()}
-    valid_all = {name: np.zeros(samples, dtype=bool) for name in names}
+    valid_all = DrawMasks({name: _DrawMask(samples, chunk_size) for name in names})
     trackers = {name: _Tracker(name, samples, keep_samples, wanted) for name in names}
     reasons_all: dict[str, _Reasons] = {name: _Reasons() for name in names}
     done: list[int] = []
@@ -1127,7 +1179,7 @@ def run_monte_carlo(
         for p, v in job.kept_inputs.items():
             inputs_all[p][at : at + sizes[i]] = v
         for name, (reduced, mask, reasons) in job.analyses.items():
-            valid_all[name][at : at + sizes[i]] = mask
+            valid_all.masks[name].set(at, mask)
             reasons_all[name].update(reasons, i)
             if isinstance(reduced, _Reduced):
                 trackers[name].merge(i, at, reduced)
@@ -1202,7 +1254,7 @@ def run_monte_carlo(
             [np.arange(i * chunk_size, i * chunk_size + sizes[i]) for i in order]
         )
         inputs = {p: v[keep] for p, v in inputs.items()}
-        valid = {name: v[keep] for name, v in valid.items()}
+        valid = DrawMasks({name: _DrawMask.of(v[keep]) for name, v in valid.items()})
 
     def rerun_keeping_all() -> MonteCarloResult:
         # the first samples misled a percentile's bracket (practically never):
