@@ -15,7 +15,7 @@ and a friction part ``k·μ(v)``. The run-out of a vehicle
   by every sample when the law is the same for all, else one grid per
   sample, inverted in ``E = v²/2``;
 - the independent check: an adaptive Runge–Kutta integration in time
-  (:func:`integrate_laws`, scipy ``solve_ivp`` with stop events).
+  (:func:`integrate_laws`, DOP853 of :mod:`crashrecon.core._ode` with stop events).
 
 :func:`forward_runout` runs a body from its initial speed until it stops;
 :func:`backward_runout` goes from the end of the path back to its start
@@ -27,7 +27,7 @@ Units: SI throughout (m, s, m/s, m/s², J/kg).
 References
 ----------
 Source paper §11–13 (``docs/methods.md``). Hairer, Nørsett & Wanner,
-*Solving Ordinary Differential Equations I* (DOP853, used through scipy).
+*Solving Ordinary Differential Equations I* (DOP853, :mod:`crashrecon.core._ode`).
 """
 
 from __future__ import annotations
@@ -646,7 +646,7 @@ def backward_runout(
 # --------------------------------------------------------------------------- ODE integration
 @dataclass(frozen=True)
 class LawTrajectory(Result):
-    """Time history of a scalar run-out integrated with ``solve_ivp`` (SI).
+    """Time history of a scalar run-out integrated by an adaptive Runge–Kutta method (SI).
 
     Attributes
     ----------
@@ -677,6 +677,31 @@ class LawTrajectory(Result):
     entry_losses: tuple[float, ...]
 
 
+def _integrate(
+    rhs: Callable[[float, Array], Any],
+    t_max: float,
+    y0: list[float],
+    events: list[Callable[[float, Array], float]],
+    method: str,
+    rtol: float,
+    atol: float,
+) -> Any:
+    """One stretch to its first terminal event: DOP853 by :mod:`crashrecon.core._ode`
+    (the core's one integrator, the algorithm of ``solve_ivp``'s), another ``solve_ivp``
+    method by SciPy (imported here: 0.3–1 s). The result has ``t_events``, ``y`` (the
+    event's state last), ``sol``, ``status`` and ``message``."""
+    if method == "DOP853":
+        from crashrecon.core._ode import dop853
+
+        return dop853(rhs, (0.0, t_max), y0, events=events, rtol=rtol, atol=atol)
+    from scipy.integrate import solve_ivp
+
+    return solve_ivp(
+        rhs, (0.0, t_max), y0, method=method, rtol=rtol, atol=atol, events=events,
+        dense_output=True,
+    )  # fmt: skip
+
+
 def integrate_laws(
     initial_speed: float,
     laws: Sequence[ResistanceLaw] | ResistanceLaw,
@@ -689,7 +714,7 @@ def integrate_laws(
     """Integrate ``ds/dt = v, dv/dt = −a(v)`` stretch by stretch until rest.
 
     The paper's stepwise method (§13) done by an adaptive Runge–Kutta
-    integrator (scipy ``solve_ivp``) with terminal events at rest
+    integrator (DOP853, :func:`crashrecon.core._ode.dop853`) with terminal events at rest
     (``v = 0``) and at the end of each stretch; entry losses are applied
     between stretches. Scalar only (loop over samples if you must; use
     :func:`forward_runout` for arrays). Also integrates ``∫ μ ds``.
@@ -701,9 +726,10 @@ def integrate_laws(
     laws
         As for :func:`forward_runout`; laws must be scalar.
     rtol, atol
-        Tolerances of ``solve_ivp``.
+        Local error tolerances of the integrator.
     method
-        A ``solve_ivp`` method.
+        ``"DOP853"`` (default: the core's integrator), or another ``scipy.integrate.solve_ivp``
+        method, run by SciPy.
     points_per_stretch
         Samples of the history per stretch (>= 2).
 
@@ -716,10 +742,6 @@ def integrate_laws(
     ConvergenceError
         The integrator failed or no event was reached.
     """
-    # here, not at the top: importing scipy.integrate takes 0.3–1 s, and a run-out
-    # solve needs this history only for its figures
-    from scipy.integrate import solve_ivp
-
     laws = _check_laws(laws, open_end=True)
     v0 = _nonnegative(initial_speed, "initial_speed", "m/s")
     if v0.ndim or any(np.ndim(x) for law in laws for x in law._params()):
@@ -792,24 +814,15 @@ def integrate_laws(
             at_end.terminal = True  # type: ignore[attr-defined]
             at_end.direction = 1  # type: ignore[attr-defined]
             events.append(at_end)
-        sol = solve_ivp(
-            rhs,
-            (0.0, t_max),
-            [0.0, v, 0.0],
-            method=method,
-            rtol=rtol,
-            atol=atol,
-            events=events,
-            dense_output=True,
-        )
+        sol = _integrate(rhs, t_max, [0.0, v, 0.0], events, method, rtol, atol)
         if sol.status != 1:
             raise ConvergenceError(
-                f"solve_ivp reached neither rest nor the end of stretch {i} ({sol.message})"
+                f"the integration reached neither rest nor the end of stretch {i} ({sol.message})"
             )
         hit = [k for k, te in enumerate(sol.t_events) if te.size]
         k_evt = hit[0] if len(hit) == 1 else int(np.argmin([sol.t_events[k][0] for k in hit]))
         t_end = float(sol.t_events[k_evt][0])
-        y_end = sol.y_events[k_evt][0]
+        y_end = sol.y[:, -1]  # the terminal event's state (the last point of the run)
         stopped = k_evt == 0
         ts = np.linspace(0.0, t_end, max(2, points_per_stretch))
         ys = sol.sol(ts)
