@@ -135,9 +135,9 @@ def test_missing_data_lists_every_place_looked_in(no_env, tmp_path, monkeypatch)
 
 
 def test_nothing_outside_the_checkout_is_searched(no_env, tmp_path):
-    # the old fallback ../shared/data beside the working directory is gone
-    shared = no_env.parent / "shared" / "data"
-    _pulse_csv(shared, 10.0)
+    # a data folder beside the working directory (where an old fallback looked) is not searched
+    beside = no_env.parent / "beside" / "data"
+    _pulse_csv(beside, 10.0)
     places = [p for p, _ in data_candidates("p.csv")]
     assert places == [no_env / "p.csv", SHIPPED_DATA / "p.csv"]
     with pytest.raises(DataFileError, match="not found"):

@@ -102,18 +102,33 @@ def test_cited_repository_paths_exist(doc):
     assert not missing, f"{_rel(doc)} cites paths the repository does not have: {sorted(missing)}"
 
 
+#: A relative path that climbs with ``../`` (in a link, in code or in prose).
+_CLIMB = re.compile(r"(?:\.\./)+[\w.-][\w./-]*")
+
+
+def _outside(doc: Path, text: str) -> list[str]:
+    """The relative paths of ``text`` that resolve outside the repository, from ``doc``'s folder."""
+    root = ROOT.resolve()
+    return [p for p in _CLIMB.findall(text) if not (doc.parent / p).resolve().is_relative_to(root)]
+
+
 @pytest.mark.parametrize("doc", DOC_FILES, ids=_rel)
 def test_no_doc_points_outside_the_repository(doc):
     text = doc.read_text(encoding="utf-8")
-    assert "../shared" not in text, f"{_rel(doc)} refers to ../shared, outside the repository"
+    outside = _outside(doc, text)
+    assert not outside, f"{_rel(doc)} refers to paths outside the repository: {outside}"
     assert "seed-methods" not in text, f"{_rel(doc)} cites seed-methods.md: use docs/methods.md"
 
 
 def test_the_reference_checks_can_fail(tmp_path):
     # The checks above find a broken link, a missing path and an outside reference.
     doc = tmp_path / "x.md"
-    doc.write_text("[a](missing.md) `docs/nothing-here.md` ../shared/data\n", encoding="utf-8")
+    climb = "../" * (len(doc.parts) + 1) + "beside/data"  # above the file system's root
+    doc.write_text(f"[a](missing.md) `docs/nothing-here.md` {climb}\n", encoding="utf-8")
     assert _LINK.findall(doc.read_text()) == ["missing.md"]
+    assert _outside(doc, doc.read_text()) == [climb]
+    inside = DOCS / "x.md"  # a climb that stays in the repository is fine
+    assert _outside(inside, "../README.md ../src/crashrecon/data") == []
     assert _PATH.findall(doc.read_text()) == ["docs/nothing-here.md"]
     assert not (ROOT / "docs/nothing-here.md").exists()
     assert _slug("§13 Train and bus at a level crossing") == "13-train-and-bus-at-a-level-crossing"

@@ -3,20 +3,24 @@
 The streaming machinery of :mod:`crashrecon.uncertainty`: a pilot piece fixes
 each output's shift and percentile brackets (:class:`_Plan`); every later piece,
 in the main process or a worker, is reduced to counts, sums and the few values
-inside the brackets (:class:`_Partial`, by the one-pass kernel of
+inside the brackets (:class:`_Partial`, by the kernel of
 :mod:`crashrecon._reduce_kernel`); :class:`_Stream` merges them and gives the
 same mean, standard deviation and percentiles as numpy on all samples
-(:class:`OutputStats`).
+(:class:`OutputStats`). The run's per-draw validity is kept one bit a draw
+(:class:`DrawMasks`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from crashrecon.core._threads import block_map
 
 #: Half-width of a percentile's bracket, in binomial standard deviations of
 #: the rank estimated from the samples so far (see :class:`_Stream`).
@@ -395,3 +399,70 @@ def stats_dict(s: OutputStats) -> dict[str, Any]:
     out = to_builtin(s)
     out["si_unit"] = KINDS[s.kind].si_unit if s.kind in KINDS else ""
     return out
+
+
+def _all_stats(streams: dict[str, _Stream], kept: dict[str, np.ndarray]) -> dict[str, OutputStats]:
+    """Each stream's final statistics (its own selection: on the core's threads), in order;
+    the first error (a missed window) is raised as a serial loop would meet it."""
+    items = list(streams.items())
+    done = block_map(lambda i: items[i][1].stats(items[i][0], kept.get(items[i][0])), len(items))
+    out: dict[str, OutputStats] = {}
+    for (k, _), entry in zip(items, done, strict=True):
+        if entry is None:  # not run: an earlier stream's error stopped the map
+            break
+        ok, value = entry  # type: ignore[misc]
+        if not ok:
+            raise value
+        out[k] = value
+    return out
+
+
+class _DrawMask:
+    """Which of ``n`` draws an analysis solved, one bit a draw (``np.packbits``) where the
+    chunks start on whole bytes (a chunk size that is a multiple of 8), else one byte."""
+
+    def __init__(self, n: int, chunk_size: int) -> None:
+        self.n = n
+        self.packed = chunk_size % 8 == 0
+        self.data = np.zeros((n + 7) // 8 if self.packed else n, np.uint8 if self.packed else bool)
+
+    @classmethod
+    def of(cls, mask: np.ndarray) -> _DrawMask:
+        out = cls(mask.size, 8)
+        out.set(0, mask)
+        return out
+
+    def set(self, at: int, mask: np.ndarray) -> None:
+        """The draws ``at`` to ``at + mask.size`` (``at`` a chunk's start)."""
+        if self.packed:
+            self.data[at // 8 : at // 8 + (mask.size + 7) // 8] = np.packbits(mask)
+        else:
+            self.data[at : at + mask.size] = mask
+
+    def array(self) -> np.ndarray:
+        if self.packed:
+            return np.unpackbits(self.data, count=self.n).astype(bool)
+        return self.data.copy()
+
+
+class DrawMasks(Mapping):
+    """Per analysis, a boolean mask over the draws done (``name → array``).
+
+    Held one bit a draw, so that 10⁸ draws of two analyses take 25 MB, not
+    200 MB; each read unpacks a new boolean array.
+    """
+
+    def __init__(self, masks: dict[str, _DrawMask]) -> None:
+        self.masks = masks
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.masks[name].array()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.masks)
+
+    def __len__(self) -> int:
+        return len(self.masks)
+
+    def __repr__(self) -> str:
+        return f"DrawMasks({', '.join(self.masks)})"

@@ -39,7 +39,7 @@ import dataclasses
 import math
 import re
 from collections import Counter
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -50,8 +50,11 @@ from crashrecon._mc_stream import (  # noqa: F401 - OutputStats, circular_spread
     _QUANTILES,
     NARROW_AT,
     WINDOW_SIGMAS,
+    DrawMasks,
     OutputStats,
+    _all_stats,
     _brackets,
+    _DrawMask,
     _merge_into,
     _Partial,
     _Plan,
@@ -467,22 +470,6 @@ def _reduce_pieces(
     return _Reduced(count, merged, kept_arrays, passed, warnings)
 
 
-def _all_stats(streams: dict[str, _Stream], kept: dict[str, np.ndarray]) -> dict[str, OutputStats]:
-    """Each stream's final statistics (its own selection: on the core's threads), in order;
-    the first error (a missed window) is raised as a serial loop would meet it."""
-    items = list(streams.items())
-    done = block_map(lambda i: items[i][1].stats(items[i][0], kept.get(items[i][0])), len(items))
-    out: dict[str, OutputStats] = {}
-    for (k, _), entry in zip(items, done, strict=True):
-        if entry is None:  # not run: an earlier stream's error stopped the map
-            break
-        ok, value = entry  # type: ignore[misc]
-        if not ok:
-            raise value
-        out[k] = value
-    return out
-
-
 def _stat_kind(arr: np.ndarray, path: str, declared) -> str:
     """The kind an output's statistics are shown in: a yes/no array is a ``flag``
     (a share of the draws, never mean ± sd); else the kind its result class declares
@@ -735,57 +722,6 @@ def _samplewise(value: Any, n: int) -> np.ndarray:
 
 # ---------------------------------------------------------------------------
 # Results
-
-
-class _DrawMask:
-    """Which of ``n`` draws an analysis solved, one bit a draw (``np.packbits``) where the
-    chunks start on whole bytes (a chunk size that is a multiple of 8), else one byte."""
-
-    def __init__(self, n: int, chunk_size: int) -> None:
-        self.n = n
-        self.packed = chunk_size % 8 == 0
-        self.data = np.zeros((n + 7) // 8 if self.packed else n, np.uint8 if self.packed else bool)
-
-    @classmethod
-    def of(cls, mask: np.ndarray) -> _DrawMask:
-        out = cls(mask.size, 8)
-        out.set(0, mask)
-        return out
-
-    def set(self, at: int, mask: np.ndarray) -> None:
-        """The draws ``at`` to ``at + mask.size`` (``at`` a chunk's start)."""
-        if self.packed:
-            self.data[at // 8 : at // 8 + (mask.size + 7) // 8] = np.packbits(mask)
-        else:
-            self.data[at : at + mask.size] = mask
-
-    def array(self) -> np.ndarray:
-        if self.packed:
-            return np.unpackbits(self.data, count=self.n).astype(bool)
-        return self.data.copy()
-
-
-class DrawMasks(Mapping):
-    """Per analysis, a boolean mask over the draws done (``name → array``).
-
-    Held one bit a draw, so that 10⁸ draws of two analyses take 25 MB, not
-    200 MB; each read unpacks a new boolean array.
-    """
-
-    def __init__(self, masks: dict[str, _DrawMask]) -> None:
-        self.masks = masks
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.masks[name].array()
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self.masks)
-
-    def __len__(self) -> int:
-        return len(self.masks)
-
-    def __repr__(self) -> str:
-        return f"DrawMasks({', '.join(self.masks)})"
 
 
 @dataclass(frozen=True)
