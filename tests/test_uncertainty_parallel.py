@@ -122,6 +122,62 @@ def test_cli_json_is_the_same_for_one_and_two_workers(tmp_path):
     assert docs[0]["samples_done"] == 40_000
 
 
+_FAULTS_PER_ROUND = """
+import resource, sys, numpy as np
+if sys.argv[1] == "start":
+    from crashrecon.uncertainty import _pool_worker_start
+    _pool_worker_start()
+def one_round():  # a chunk's arrays, as a worker allocates and frees them: 150 x 1 MiB
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    arrays = [np.ones(131_072) for _ in range(150)]
+    del arrays
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+print([one_round() for _ in range(4)])
+"""
+
+
+def _faults_per_round(mode: str) -> list[int]:
+    cmd = [sys.executable, "-c", _FAULTS_PER_ROUND, mode]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True)
+    return json.loads(proc.stdout)
+
+
+def test_a_pool_worker_keeps_its_freed_chunk_memory():
+    """A pool worker's later chunks reuse the first chunk's memory (no page faults):
+    without its start-up, glibc hands the memory back and every round faults again.
+    """
+    import platform
+
+    if platform.libc_ver()[0] != "glibc":  # nothing is set: the call is harmless
+        from crashrecon.uncertainty import _pool_worker_start
+
+        assert _pool_worker_start() is None
+        return
+    plain, started = _faults_per_round("plain"), _faults_per_round("start")
+    pages = 150 * 2**20 // 4096
+    assert min(plain[1:]) > pages // 2  # the default: each round faults its pages in again
+    assert started[0] > pages // 2  # the first round touches new memory
+    assert max(started[1:]) < pages // 20  # later rounds reuse it
+
+
+def test_the_pool_starts_its_workers_with_the_worker_start(monkeypatch):
+    import concurrent.futures
+
+    from crashrecon import uncertainty
+
+    seen = []
+    real = concurrent.futures.ProcessPoolExecutor
+
+    def recording(*args, **kwargs):
+        seen.append(kwargs.get("initializer"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", recording)
+    case = load_case_text(CASE)
+    run_monte_carlo(case, 20_000, seed=5, workers=2, chunk_size=5_000, sensitivity=None)
+    assert seen == [uncertainty._pool_worker_start]
+
+
 def test_a_dask_cluster_of_two_workers_gives_the_local_statistics():
     from dask.distributed import Client, LocalCluster
 

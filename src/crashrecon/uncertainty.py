@@ -844,6 +844,37 @@ def _stats_of(arr: np.ndarray, path: str, kind: str) -> OutputStats:
 # The run
 
 
+#: glibc's mallopt parameters (malloc.h) and the values the pool's workers set.
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_WORKER_TRIM_BYTES, _WORKER_MMAP_BYTES = 256 << 20, 32 << 20
+
+
+def _pool_worker_start() -> None:
+    """Start-up of a local pool worker (``workers > 1``): keep freed chunk memory.
+
+    A worker solves one chunk after another, each allocating the same arrays
+    (about 150 MB at the default chunk size) and freeing them. A forked worker's
+    heap has nothing allocated above a chunk's arrays, so glibc returned that
+    memory to the kernel after every chunk and the next chunk took ~40 000 page
+    faults again: 0.26 s a chunk instead of 0.16 s, so two workers were no
+    faster than one thread. These processes are crashrecon's own, so here (and
+    only here, never in the caller's process) glibc is told to keep up to
+    256 MiB of freed memory and to serve arrays up to 32 MiB from that heap.
+    Elsewhere than glibc nothing is changed; results do not depend on it.
+    """
+    import ctypes
+    import platform
+
+    if platform.libc_ver()[0] != "glibc":
+        return
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt(_M_MMAP_THRESHOLD, _WORKER_MMAP_BYTES)
+        libc.mallopt(_M_TRIM_THRESHOLD, _WORKER_TRIM_BYTES)
+    except (OSError, AttributeError):  # no mallopt: the default allocator's behaviour
+        pass
+
+
 def _chunk_job(
     case: Case,
     names: list[str],
@@ -1159,7 +1190,7 @@ def run_monte_carlo(
         elif workers > 1 and i < n_chunks:
             from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-            with ProcessPoolExecutor(max_workers=workers) as pool:
+            with ProcessPoolExecutor(max_workers=workers, initializer=_pool_worker_start) as pool:
                 futs: dict[Any, int] = {}
                 try:
                     while i < n_chunks or futs:
