@@ -610,3 +610,28 @@ def test_the_draw_masks_are_the_same_kept_as_bits_or_as_bytes(chunk_size):
     for size in (1, 7, 8, 9, 16, 1001):
         bits = rng.random(size) < 0.5
         np.testing.assert_array_equal(_DrawMask.of(bits).array(), bits)
+
+
+@pytest.mark.parametrize("chunk_size", [16, 13])
+def test_a_draw_mask_marks_failures_and_a_chunk_set_again_replaces_them(chunk_size):
+    # only failures are written (a run without any writes nothing): chunks all solved,
+    # some failed, and a chunk first failed then all solved read back as set last
+    from crashrecon.uncertainty import _DrawMask
+
+    n = 5 * chunk_size - 3
+    m = _DrawMask(n, chunk_size)
+    assert m.array().all() and m.array().shape == (n,)
+    rng = np.random.default_rng(4)
+    want = np.ones(n, bool)
+    for at in range(0, n, chunk_size):
+        size = min(chunk_size, n - at)
+        mask = rng.random(size) < 0.6 if at // chunk_size % 2 else np.ones(size, bool)
+        m.set(at, mask)
+        want[at : at + size] = mask
+    assert not want.all()
+    np.testing.assert_array_equal(m.array(), want)
+    m.set(chunk_size, np.ones(chunk_size, bool))
+    want[chunk_size : 2 * chunk_size] = True
+    np.testing.assert_array_equal(m.array(), want)
+    a, b = (chunk_size // 8, chunk_size // 4) if m.packed else (chunk_size, 2 * chunk_size)
+    assert not m.failed[a:b].any()  # the failures set before are cleared

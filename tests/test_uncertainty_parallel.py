@@ -62,6 +62,28 @@ def test_many_pieces_give_numpys_statistics_and_keep_few_values():
     assert _kept(s) < a.size / 20
 
 
+def test_a_stream_that_knows_its_total_keeps_fewer_values_and_the_same_numbers(monkeypatch):
+    # the final percentile moves from the current one by √(q(1-q)(1/n - 1/N)) in rank:
+    # windows narrowed to that keep less, more so near the end, with the same results
+    from crashrecon import _mc_stream
+
+    monkeypatch.setattr(_mc_stream, "NARROW_AT", 256)  # as 10⁸ samples are, at this size
+    rng = np.random.default_rng(12)
+    pieces = [rng.normal(5.0, 2.0, 20_000) for _ in range(60)]
+    a = np.concatenate(pieces)
+    plain, knowing = _Stream("length"), _Stream("length", total=a.size)
+    peak = [0, 0]
+    for p in pieces:
+        plain.add(p)
+        knowing.add(p)
+        peak = [max(peak[0], _kept(plain)), max(peak[1], _kept(knowing))]
+    assert knowing.stats("x") == plain.stats("x")
+    st = knowing.stats("x")
+    assert [st.p5, st.p50, st.p95] == list(np.percentile(a, [5, 50, 95]))  # exact
+    assert _kept(knowing) < 0.2 * _kept(plain)  # at the end
+    assert peak[1] < 0.9 * peak[0]
+
+
 @pytest.mark.parametrize(
     ("make", "kind"),
     [

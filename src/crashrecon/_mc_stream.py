@@ -154,10 +154,18 @@ class _Stream:
     repeated keeping every sample. Angles are first unwrapped by whole turns to
     within ±π of the first piece's circular mean, so that 359° and 1° average to
     0°, not 180°; their statistics are those of the unwrapped angles.
+
+    ``total``, if given, bounds the number of values the stream will see (the
+    run's samples: one value a sample at most). The final percentile of ``N``
+    values differs from that of the first ``n`` by a rank deviation of
+    √(q(1−q)(1/n − 1/N)), not √(q(1−q)/n): the values still to come are
+    independent of those seen. Narrowed to that, the windows hold at most about
+    half of what they would at the run's midpoint and shrink towards its end.
     """
 
-    def __init__(self, kind: str) -> None:
+    def __init__(self, kind: str, total: int | None = None) -> None:
         self.kind = kind
+        self.total = total
         self.plan: _Plan | None = None
         self.part = _Partial()
         self._next = [NARROW_AT] * 3
@@ -228,7 +236,12 @@ class _Stream:
         lo, hi = list(plan.lo), list(plan.hi)
         changed = False
         for j in range(3):
-            if sum(x.size for x in t.inside[j]) + t.at_lo[j] + t.at_hi[j] <= self._next[j]:
+            inside = sum(x.size for x in t.inside[j])
+            if inside + t.at_lo[j] + t.at_hi[j] <= self._next[j] and (
+                # knowing the total, the windows shrink towards the end: narrowed again
+                # once they hold twice what the samples so far allow
+                self.total is None or inside <= max(NARROW_AT, 4 * self._half(j) * t.n)
+            ):
                 continue
             pool = self._pool(j)
             new_lo, new_hi = self._narrowed(j, pool)
@@ -251,11 +264,19 @@ class _Stream:
         if changed:
             self.plan = dataclasses.replace(plan, lo=tuple(lo), hi=tuple(hi))
 
+    def _half(self, j: int) -> float:
+        """Half-width of percentile ``j``'s window, as a fraction of the samples so far."""
+        q, n = _QUANTILES[j], self.part.n
+        # the rank deviation of the final percentile from this one (values yet to come
+        # are independent); N ≥ the final count, so 1/N only ever widens the window
+        to_come = 1.0 / n - (1.0 / self.total if self.total else 0.0)
+        return WINDOW_SIGMAS * math.sqrt(q * (1 - q) * max(to_come, 0.0)) + WINDOW_SIGMAS / n
+
     def _narrowed(self, j: int, pool: np.ndarray) -> tuple[float, float]:
         """The bracket of percentile ``j`` that all samples so far allow (within the old)."""
         t, q = self.part, _QUANTILES[j]
         n = t.n
-        half = WINDOW_SIGMAS * math.sqrt(q * (1 - q) / n) + WINDOW_SIGMAS / n
+        half = self._half(j)
         lo, hi = self.plan.lo[j], self.plan.hi[j]
         ranks = []
         if q - half > 0:
@@ -419,12 +440,19 @@ def _all_stats(streams: dict[str, _Stream], kept: dict[str, np.ndarray]) -> dict
 
 class _DrawMask:
     """Which of ``n`` draws an analysis solved, one bit a draw (``np.packbits``) where the
-    chunks start on whole bytes (a chunk size that is a multiple of 8), else one byte."""
+    chunks start on whole bytes (a chunk size that is a multiple of 8), else one byte.
+
+    The bits mark the draws *not* solved, in zeroed memory that a chunk whose draws
+    were all solved never writes: the kernel maps such pages only when touched, so
+    a run without failures holds no memory for them at all.
+    """
 
     def __init__(self, n: int, chunk_size: int) -> None:
         self.n = n
         self.packed = chunk_size % 8 == 0
-        self.data = np.zeros((n + 7) // 8 if self.packed else n, np.uint8 if self.packed else bool)
+        self.failed = np.zeros(
+            (n + 7) // 8 if self.packed else n, np.uint8 if self.packed else bool
+        )
 
     @classmethod
     def of(cls, mask: np.ndarray) -> _DrawMask:
@@ -434,22 +462,25 @@ class _DrawMask:
 
     def set(self, at: int, mask: np.ndarray) -> None:
         """The draws ``at`` to ``at + mask.size`` (``at`` a chunk's start)."""
-        if self.packed:
-            self.data[at // 8 : at // 8 + (mask.size + 7) // 8] = np.packbits(mask)
+        a, b = (at // 8, at // 8 + (mask.size + 7) // 8) if self.packed else (at, at + mask.size)
+        if mask.all():
+            if self.failed[a:b].any():  # set before (reading untouched pages maps none)
+                self.failed[a:b] = 0
         else:
-            self.data[at : at + mask.size] = mask
+            self.failed[a:b] = np.packbits(~mask) if self.packed else ~mask
 
     def array(self) -> np.ndarray:
         if self.packed:
-            return np.unpackbits(self.data, count=self.n).astype(bool)
-        return self.data.copy()
+            return ~np.unpackbits(self.failed, count=self.n).astype(bool)
+        return ~self.failed
 
 
 class DrawMasks(Mapping):
     """Per analysis, a boolean mask over the draws done (``name → array``).
 
-    Held one bit a draw, so that 10⁸ draws of two analyses take 25 MB, not
-    200 MB; each read unpacks a new boolean array.
+    Held one bit a draw (the failures, so that a run without any holds none),
+    so that 10⁸ draws of two analyses take at most 25 MB, not 200 MB; each read
+    unpacks a new boolean array.
     """
 
     def __init__(self, masks: dict[str, _DrawMask]) -> None:

@@ -579,7 +579,7 @@ class _Tracker:
                 kind = _stat_kind(arr, path, declared)
                 self.kinds[path] = kind
                 if arr.ndim == 1 and arr.dtype.kind in "fiub":
-                    self.streams[path] = _Stream(kind)
+                    self.streams[path] = _Stream(kind, total=self.capacity)
                     summarise = True
             keep = keep_all or path in self.wanted
             if keep:
@@ -1116,7 +1116,7 @@ def run_monte_carlo(
             keep_samples == "auto" and 8 * len(dists) * samples <= KEEP_BUDGET
         )
     inputs_all = {p: np.empty(samples) for p in dists} if keep_inputs else {}
-    input_streams = {p: _Stream(d.kind) for p, d in dists.items()}
+    input_streams = {p: _Stream(d.kind, total=samples) for p, d in dists.items()}
     valid_all = DrawMasks({name: _DrawMask(samples, chunk_size) for name in names})
     trackers = {name: _Tracker(name, samples, keep_samples, wanted) for name in names}
     reasons_all: dict[str, _Reasons] = {name: _Reasons() for name in names}
