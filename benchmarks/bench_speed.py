@@ -52,7 +52,18 @@ STARTUP_COMMANDS: dict[str, list[str]] = {
         "--example",
         "seed-s2-rear-end",
     ],
+    # for reference: what a solve's stack costs before any of crashrecon runs (numpy,
+    # PyYAML and pydantic for the case file, click and rich for the CLI; typer itself
+    # imports click, rich and, when it runs a command, pydantic)
+    "the stack alone: import numpy, yaml, pydantic, click, rich": [
+        sys.executable,
+        "-c",
+        "import numpy, yaml, pydantic, click; from pydantic import BaseModel; "
+        "from rich.console import Console; from rich.table import Table",
+    ],
 }
+#: Rows of STARTUP_COMMANDS shown for reference, without a verdict.
+STARTUP_REFERENCES = ("seed-s2", "the stack alone")
 WORKERS_TARGET = 1.6
 STARTUP_TARGET = 2.0  # × python -c "import numpy"
 
@@ -270,7 +281,7 @@ def print_startup(res: dict[str, Any]) -> None:
     for row in res["rows"]:
         ok = (
             ""
-            if row is res["rows"][0]
+            if row is res["rows"][0] or any(r in row["command"] for r in STARTUP_REFERENCES)
             else ("  met" if row["best_ratio"] <= STARTUP_TARGET else "  NOT met")
         )
         print(

@@ -1670,7 +1670,7 @@ def part_startup(report: Report, quick: bool) -> None:
         f"{os.cpu_count()} CPUs."
     )
     for i, row in enumerate(res["rows"]):
-        judged = i > 0 and "seed-s2" not in row["command"]
+        judged = i > 0 and not any(r in row["command"] for r in bench_speed.STARTUP_REFERENCES)
         report.add(
             "0 start-up",
             row["command"] + (f" {marker}" if i == 0 else ""),

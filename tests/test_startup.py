@@ -85,6 +85,7 @@ def test_the_spring_models_time_domain_check_runs_without_scipy():
     checks = printed[printed.index("Checks") :]
     assert " ok │ time-domain integration" in checks  # the check ran, and passed
     assert not _loaded(modules, "scipy"), sorted(m for m in modules if m.startswith("scipy"))
+    assert not _loaded(modules, "numpy.ma")  # np.unique imports it (13 ms)
 
 
 def test_listing_the_examples_validates_none():

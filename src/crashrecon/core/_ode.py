@@ -351,7 +351,8 @@ class DenseSolution:
             return self.pieces[min(max(k - 1, 0), last)](t)
         seg = np.clip(np.searchsorted(self.ts, t, side="left") - 1, 0, last)
         out = np.empty((self.pieces[0].y_old.size, t.size))
-        for s in np.unique(seg).tolist():
+        # sorted(set()), not np.unique: that imports numpy.ma (13 ms of a CLI solve)
+        for s in sorted(set(seg.tolist())):
             mask = seg == s
             out[:, mask] = self.pieces[s](t[mask])
         return out
