@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 
@@ -105,6 +106,39 @@ def test_constants_flags_and_categories_are_counted_not_kept(make, kind):
     assert _kept(s) <= 2 * NARROW_AT
 
 
+def test_a_miss_is_never_hidden_by_partials_reduced_with_an_older_plan(monkeypatch):
+    # workers reduce with the plan of when their chunk was sent; the stream has
+    # narrowed since. With windows made far too narrow (misses on purpose), each
+    # result must be numpy's percentiles exactly or a detected miss, never wrong
+    from crashrecon import _mc_stream
+    from crashrecon._mc_stream import _WindowMissError
+
+    monkeypatch.setattr(_mc_stream, "WINDOW_SIGMAS", 1.0)
+    monkeypatch.setattr(_mc_stream, "NARROW_AT", 16)
+    outcomes = {"exact": 0, "missed": 0}
+    for seed in range(140):  # before partials were counted again, seeds 33, 83, 135 were wrong
+        rng = np.random.default_rng(seed)
+        pieces = [
+            (rng.normal(0, 1, 400) if seed % 2 else rng.integers(0, 9, 400)).astype(float)
+            for _ in range(30)
+        ]
+        s = _Stream("length", total=None if seed % 4 < 2 else 12_000)
+        s.add(pieces[0])
+        plans = [s.plan]
+        for p in pieces[1:]:
+            s.merge(plans[max(0, len(plans) - 3)].reduce(p))  # a plan three pieces old
+            plans.append(s.plan)
+        try:
+            st = s.stats("x")
+        except _WindowMissError:
+            outcomes["missed"] += 1
+            continue
+        a = np.concatenate(pieces)
+        assert [st.p5, st.p50, st.p95] == list(np.percentile(a, [5, 50, 95])), seed
+        outcomes["exact"] += 1
+    assert outcomes["exact"] > 0 and outcomes["missed"] > 0  # both outcomes were tried
+
+
 def test_the_order_pieces_arrive_in_does_not_change_a_bit():
     rng = np.random.default_rng(8)
     pieces = [rng.lognormal(1.0, 0.7, 9_000) + 1e5 for _ in range(25)]
@@ -160,7 +194,9 @@ print([one_round() for _ in range(4)])
 
 def _faults_per_round(mode: str) -> list[int]:
     cmd = [sys.executable, "-c", _FAULTS_PER_ROUND, mode]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True)
+    # glibc's defaults, whatever tunables the environment running the tests sets
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("MALLOC_", "GLIBC_TUNABLES"))}
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True, env=env)
     return json.loads(proc.stdout)
 
 

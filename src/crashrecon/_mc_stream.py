@@ -73,15 +73,16 @@ class _Plan:
         s1, s2, counts, inside = reduce(a, self.shift, np.array(self.lo), np.array(self.hi))
         c = counts.tolist()
         return _Partial(
-            int(a.size) - c[0], c[0], [s1], [s2], c[1:4], c[4:7], c[7:10], [[m] for m in inside]
-        )
+            int(a.size) - c[0], c[0], [s1], [s2], c[1:4], c[4:7], c[7:10], [[m] for m in inside],
+            self.lo, self.hi,
+        )  # fmt: skip
 
     def _constant(self, x: float, n: int) -> _Partial:
         """The partial of ``n`` copies of ``x``, as the kernel counts them."""
         if not math.isfinite(x):
             return _Partial(nonfinite=n)
         d = x - self.shift
-        part = _Partial(n=n, s1=[n * d], s2=[n * (d * d)])
+        part = _Partial(n=n, s1=[n * d], s2=[n * (d * d)], lo=self.lo, hi=self.hi)
         for j in range(3):
             lo, hi = self.lo[j], self.hi[j]
             part.below[j] = n if x < lo else 0
@@ -105,6 +106,9 @@ class _Partial:
     at_lo: list[int] = field(default_factory=lambda: [0, 0, 0])
     at_hi: list[int] = field(default_factory=lambda: [0, 0, 0])
     inside: list[list[np.ndarray]] = field(default_factory=lambda: [[], [], []])
+    #: the windows (lows, highs) the counts were made against (None: nothing counted)
+    lo: tuple[float, ...] | None = None
+    hi: tuple[float, ...] | None = None
 
 
 def _unwrap(a: np.ndarray, ref: float) -> np.ndarray:
@@ -132,6 +136,31 @@ def _brackets(m: int) -> tuple[list[Any], list[Any]]:
     return los, his
 
 
+def _rebin(
+    below: int,
+    at_lo: int,
+    at_hi: int,
+    pool: np.ndarray,
+    old: tuple[float, float],
+    new: tuple[float, float],
+) -> tuple[int, int, int, np.ndarray]:
+    """A window's counts and kept values, made against ``old`` = (low, high), counted
+    again against ``new``, which lies within it (windows only ever narrow).
+
+    Returns ``(below, at_lo, at_hi, inside)`` for ``new``; what lies above it is
+    the rest of the samples, counted nowhere.
+    """
+    (old_lo, old_hi), (lo, hi) = old, new
+    below += int(np.count_nonzero(pool < lo)) + (at_lo if old_lo < lo else 0)
+    n_lo = (at_lo if old_lo == lo else 0) + int(np.count_nonzero(pool == lo))
+    if hi == lo:  # a collapsed window counts its one value at its low end
+        n_hi = 0
+        n_lo += at_hi if old_hi == lo else 0
+    else:
+        n_hi = (at_hi if old_hi == hi else 0) + int(np.count_nonzero(pool == hi))
+    return below, n_lo, n_hi, pool[(pool > lo) & (pool < hi)]
+
+
 class _Stream:
     """Exact statistics of one output, accumulated piece by piece without its samples.
 
@@ -156,11 +185,16 @@ class _Stream:
     0°, not 180°; their statistics are those of the unwrapped angles.
 
     ``total``, if given, bounds the number of values the stream will see (the
-    run's samples: one value a sample at most). The final percentile of ``N``
-    values differs from that of the first ``n`` by a rank deviation of
-    √(q(1−q)(1/n − 1/N)), not √(q(1−q)/n): the values still to come are
-    independent of those seen. Narrowed to that, the windows hold at most about
-    half of what they would at the run's midpoint and shrink towards its end.
+    run's samples: one value a sample at most; a stream given more would find
+    its windows missed, which is detected as any miss is).
+    The final percentile of ``N`` values lies from that of the first ``n`` by a
+    standard deviation of √(q(1−q)(1/n − 1/N)) as a fraction of the samples, not
+    √(q(1−q)/n): the values still to come are independent of those seen.
+    Narrowed to that, the windows hold at most about half of what they held at
+    the end of a run without ``total`` (at the run's middle), and little at its end.
+
+    A partial reduced with an older plan (in a worker, while this stream
+    narrowed its windows) is counted again against the current windows.
     """
 
     def __init__(self, kind: str, total: int | None = None) -> None:
@@ -218,11 +252,22 @@ class _Stream:
         t.nonfinite += p.nonfinite
         t.s1 += p.s1
         t.s2 += p.s2
+        plan = self.plan
         for j in range(3):
-            t.below[j] += p.below[j]
-            t.at_lo[j] += p.at_lo[j]
-            t.at_hi[j] += p.at_hi[j]
-            t.inside[j] += [x for x in p.inside[j] if x.size]
+            inside = [x for x in p.inside[j] if x.size]
+            below, at_lo, at_hi = p.below[j], p.at_lo[j], p.at_hi[j]
+            if p.lo is not None and (p.lo[j], p.hi[j]) != (plan.lo[j], plan.hi[j]):
+                # reduced (in a worker) with an older plan, whose window was wider:
+                # counted again against this one, else a miss could pass unseen
+                pool = np.concatenate(inside) if inside else np.empty(0)
+                below, at_lo, at_hi, pool = _rebin(
+                    below, at_lo, at_hi, pool, (p.lo[j], p.hi[j]), (plan.lo[j], plan.hi[j])
+                )
+                inside = [pool] if pool.size else []
+            t.below[j] += below
+            t.at_lo[j] += at_lo
+            t.at_hi[j] += at_hi
+            t.inside[j] += inside
         self._maybe_narrow()
 
     def _pool(self, j: int) -> np.ndarray:
@@ -246,16 +291,9 @@ class _Stream:
             pool = self._pool(j)
             new_lo, new_hi = self._narrowed(j, pool)
             if (new_lo, new_hi) != (lo[j], hi[j]):
-                below = t.below[j]
-                if plan.lo[j] < new_lo:
-                    below += t.at_lo[j]
-                at_lo = t.at_lo[j] if plan.lo[j] == new_lo else 0
-                at_hi = t.at_hi[j] if plan.hi[j] == new_hi and new_hi != new_lo else 0
-                below += int(np.count_nonzero(pool < new_lo))
-                at_lo += int(np.count_nonzero(pool == new_lo))
-                if new_hi != new_lo:
-                    at_hi += int(np.count_nonzero(pool == new_hi))
-                pool = pool[(pool > new_lo) & (pool < new_hi)]
+                below, at_lo, at_hi, pool = _rebin(
+                    t.below[j], t.at_lo[j], t.at_hi[j], pool, (lo[j], hi[j]), (new_lo, new_hi)
+                )
                 t.below[j], t.at_lo[j], t.at_hi[j] = below, at_lo, at_hi
                 t.inside[j] = [pool]
                 lo[j], hi[j] = new_lo, new_hi
@@ -362,6 +400,9 @@ def _reduce_with(plan: _Plan | None, values: Any) -> _Partial | np.ndarray:
 
 
 def _merge_into(acc: _Partial, p: _Partial) -> None:
+    """Add ``p`` to ``acc``: partials of one chunk, reduced with one plan."""
+    if p.lo is not None:
+        acc.lo, acc.hi = p.lo, p.hi
     acc.n += p.n
     acc.nonfinite += p.nonfinite
     acc.s1 += p.s1
