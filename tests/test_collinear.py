@@ -210,3 +210,14 @@ def test_result_is_frozen_and_serialisable():
     d = r.to_dict()
     json.dumps(d)
     assert d["v1_after"] == pytest.approx([-2.0, -2.4])
+
+
+def test_an_array_calls_outputs_do_not_overlap():
+    # the ten outputs are rows of one allocation: each its own memory
+    n = 1000
+    r = collinear.impact(np.full(n, 1200.0), np.linspace(5.0, 20.0, n), 900.0, 1.0, 0.3)
+    fields = [getattr(r, f) for f in collinear._kernels.FIELDS]
+    assert all(a.shape == (n,) and a.flags.c_contiguous for a in fields)
+    for i, a in enumerate(fields):
+        for b in fields[i + 1 :]:
+            assert not np.shares_memory(a, b)

@@ -115,6 +115,45 @@ def test_results_do_not_depend_on_the_stretches_or_the_threads(n):
         np.testing.assert_allclose(value, serial[key][-1], rtol=RTOL, atol=1e-9, err_msg=key)
 
 
+@pytest.mark.parametrize("solver", ["impact", "impact_velocities", "collinear"])
+@pytest.mark.parametrize("obstacle", [False, True])
+def test_outputs_in_one_block_are_the_separate_arrays_own_values(solver, obstacle, monkeypatch):
+    # a large call's outputs are rows of one array (_ranges.output_arrays): the same
+    # values, bit for bit, and no two outputs share memory
+    n = 300
+    if solver == "collinear":
+        rng = np.random.default_rng(5)
+        args = (rng.uniform(800, 2000, n), rng.uniform(10, 20, n), np.inf if obstacle else
+                rng.uniform(800, 2000, n), rng.uniform(0, 5, n), rng.uniform(0, 1, n))  # fmt: skip
+
+        def solve():
+            r = collinear.impact(*args)
+            return {f: getattr(r, f) for f in collinear._kernels.FIELDS}
+    else:
+        b1, b2, c, theta, k, mu = case(n, seed=9, obstacle=obstacle)
+
+        def solve():
+            return leaves(getattr(planar, solver)(b1, b2, c, theta, k, mu))
+
+    separate = solve()
+    monkeypatch.setattr(_ranges, "ONE_BLOCK_FROM", 64)
+    blocked = solve()
+    assert blocked.keys() == separate.keys()
+    for key, value in separate.items():
+        assert blocked[key].dtype == value.dtype and blocked[key].shape == value.shape, key
+        assert blocked[key].tobytes() == value.tobytes(), key
+    bases = [a.base for a in blocked.values() if a.dtype == np.float64 and a.base is not None]
+    assert len({id(b) for b in bases}) < len(bases)  # the block path was taken
+    # outputs share memory in one block exactly where they did as separate arrays
+    # (an input restated, vehicle 2's impulse the system's): no new aliasing
+    keys = list(separate)
+    for i, key in enumerate(keys):
+        for other in keys[i + 1 :]:
+            assert np.shares_memory(blocked[key], blocked[other]) == np.shares_memory(
+                separate[key], separate[other]
+            ), (key, other)
+
+
 @pytest.mark.parametrize("n", [None, 300])
 def test_a_central_planar_impact_is_the_collinear_closed_form(n):
     """Both c.g.s on the x axis, no yaw, contact plane ⟂ x: no rotation, collinear ΔVs."""

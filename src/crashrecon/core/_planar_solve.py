@@ -117,22 +117,15 @@ def _allocate(
 ) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, ...]]:
     """One array per output (a vector ``(2, n)``) and the tuple of all their rows.
 
-    Separate arrays, not one ``(rows, n)`` block: an array above glibc's mmap
-    threshold (32 MiB at most) is fresh memory the kernel faults in on every
-    call, while arrays below it (a Monte-Carlo chunk's) are reused from the heap.
+    The arrays come from :func:`_ranges.output_arrays` (one block for a large
+    call, separate arrays for a Monte-Carlo chunk's).
     """
-    arrays: dict[str, np.ndarray] = {}
+    used = [(name, vector) for name, row, vector in layout if row < rows]
+    made = _ranges.output_arrays([2 if vector else 1 for _, vector in used], n)
+    arrays = {name: a for (name, _), a in zip(used, made, strict=True)}
     flat_rows: list[np.ndarray] = []
-    for name, row, vector in layout:
-        if row >= rows:
-            break
-        if vector:
-            a = np.empty((2, n))
-            flat_rows += [a[0], a[1]]
-        else:
-            a = np.empty(n)
-            flat_rows.append(a)
-        arrays[name] = a
+    for (_, vector), a in zip(used, made, strict=True):
+        flat_rows += [a[0], a[1]] if vector else [a]
     return arrays, tuple(flat_rows)
 
 

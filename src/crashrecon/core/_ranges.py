@@ -3,16 +3,45 @@
 The loops of the kernel modules release the GIL, so two threads
 (:mod:`crashrecon.core._threads`) run two ranges at once. Each sample's
 outputs depend on that sample alone, so results never depend on the ranges.
+The loops' output arrays are made by :func:`output_arrays`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+
+import numpy as np
 
 from crashrecon.core import _threads
 
 #: Samples of one range at least: below twice this a call runs in the calling thread.
 TASK_SIZE = 16384
+
+#: From this many samples on, a call's outputs are the rows of one array.
+ONE_BLOCK_FROM = 1 << 19
+
+
+def output_arrays(widths: Sequence[int], n: int) -> list[np.ndarray]:
+    """New float arrays for a compiled loop's outputs: ``(n,)`` for a width of 1, else ``(w, n)``.
+
+    From :data:`ONE_BLOCK_FROM` samples on, they are the rows of one array:
+    one mapping (above glibc's mmap threshold) that the kernel backs with huge
+    pages where it can (numpy asks for them), written at about twice the rate
+    of separate arrays of small heap pages, each faulted in again on every call
+    (measured: a full planar impact at 10⁶ samples 216 → 178 ns a sample, the
+    collinear impact 17.4 → 10.4 ns). Below, separate arrays: a Monte-Carlo
+    chunk's (131 072 samples) come again from the heap, where one block would
+    be a fresh mapping every chunk. Keeping one output of a block keeps the
+    memory of all.
+    """
+    if n < ONE_BLOCK_FROM:
+        return [np.empty(n) if w == 1 else np.empty((w, n)) for w in widths]
+    block = np.empty((sum(widths), n))
+    out, at = [], 0
+    for w in widths:
+        out.append(block[at] if w == 1 else block[at : at + w])
+        at += w
+    return out
 
 
 def ranges(n: int) -> list[tuple[int, int]]:

@@ -174,6 +174,9 @@ def impact(
     Returns
     -------
     CollinearImpact
+        From 2¹⁹ samples on, the ten outputs are the rows of one new array
+        (one allocation, written faster): keeping one of them keeps the memory
+        of all ten, so copy one to keep it alone from a large call.
 
     Raises
     ------
@@ -228,7 +231,7 @@ def impact(
 
         n = math.prod(shape)
         ins = [readonly(flat(a, shape)) for a in (m1a, v1a, m2a, v2a, k)]
-        out = tuple(np.empty(n) for _ in _kernels.FIELDS)
+        out = tuple(_ranges.output_arrays([1] * len(_kernels.FIELDS), n))
         if _ranges.run(lambda lo, hi: int(impact_loop(*ins, lo, hi, out)), n):
             _check_impact_inputs(m1a, v1a, m2a, v2a, k)
         values = [o.reshape(shape) for o in out]
