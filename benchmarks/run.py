@@ -1723,6 +1723,40 @@ def part_cli_scaling(report: Report, quick: bool, max_seconds: float) -> None:
     )
 
 
+def part_workers(report: Report, samples: int = 10**7) -> None:
+    """Part 6: ``--workers 2`` against one worker at 10⁷ samples (bench_speed.workers)."""
+    sys.path.insert(0, str(HERE))
+    import bench_speed
+
+    res = bench_speed.workers(samples)
+    report.raw["workers"] = res
+    marker = report.note(
+        "Workers: `crashrecon solve CASE --samples 10⁷ --json …` on the §9 + §12 case of part 2, "
+        "each run one whole process timed from outside, the three runs interleaved. The target "
+        "is judged against one worker on one core (CRASHRECON_THREADS=1): the default one-process "
+        "run's block loops already use both cores."
+    )
+    for i, (label, runs) in enumerate(zip(res["labels"], res["runs"], strict=True)):
+        best = min(runs, key=lambda r: r["seconds"])
+        report.add(
+            "6 workers",
+            label + (f" {marker}" if i == 0 else ""),
+            fmt_n(res["n"]),
+            f"{best['seconds']:.2f} s, {fmt_bytes(best['peak_rss'])} (load {best['load']:.1f})",
+        )
+    report.add(
+        "6 workers",
+        "--workers 2 against one worker on one core",
+        fmt_n(res["n"]),
+        f"{res['speedup']:.2f}× ({res['speedup_over_default']:.2f}× the default one-process run); "
+        f"statistics identical: {res['identical_statistics']}",
+        f"≥ {bench_speed.WORKERS_TARGET:g}×" if samples >= 10**7 else "",
+        verdict(res["speedup"] >= bench_speed.WORKERS_TARGET and bool(res["identical_statistics"]))
+        if samples >= 10**7
+        else "",
+    )
+
+
 def run(config: Config) -> Report:
     report = Report()
     load_start = _load()
@@ -1744,6 +1778,8 @@ def run(config: Config) -> Report:
         )
     report.rows.extend(report.raw.pop("_scaling_rows", []))
     part_cli_scaling(report, config.quick, config.cli_max_seconds)
+    if not config.quick:
+        part_workers(report)
     report.note(
         "Throughput and scaling run in one fresh subprocess per solver; time = best of "
         f"{config.repeats} including the construction of the input objects; "

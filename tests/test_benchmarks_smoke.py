@@ -296,3 +296,15 @@ def test_the_bandwidth_bound_is_bytes_over_the_measured_bandwidth(bench, tiny_ru
     for r in rows:
         assert "B (" in r["result"] and "GB/s" in r["result"] and "× the bound" in r["result"]
     assert bench.copy_bandwidth(nbytes=2**20, repeats=2) > 0
+
+
+def test_the_workers_part_runs_three_ways_with_the_same_statistics(bench):
+    # part 6 on a small N: three CLI runs (one core, the default, two workers), no verdict
+    report = bench.Report()
+    bench.part_workers(report, samples=20_000)
+    rows = [r for r in report.rows if r.part == "6 workers"]
+    assert len(rows) == 4
+    res = report.raw["workers"]
+    assert res["identical_statistics"] is True
+    assert all(math.isfinite(r["seconds"]) for runs in res["runs"] for r in runs)
+    assert rows[-1].target == "" and rows[-1].verdict == ""  # judged at 10⁷ only
