@@ -16,6 +16,7 @@ are reproducible from a seed.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -25,6 +26,8 @@ import numpy as np
 from crashrecon.units import parse_quantity
 
 __all__ = ["DISTRIBUTIONS", "Distribution", "parse_distribution"]
+
+_SQRT2 = math.sqrt(2.0)
 
 
 @dataclass(frozen=True)
@@ -88,8 +91,35 @@ class Distribution:
         return float(self.frozen().mean())
 
     def ppf(self, q: np.ndarray) -> np.ndarray:
-        """Quantile function (for correlated sampling through a copula)."""
-        return self.frozen().ppf(q)
+        """Quantile function (for correlated sampling through a copula, and the
+        one-at-a-time sensitivity study's 5 % and 95 % points).
+
+        The formulas scipy.stats evaluates (``loc + scale·`` the standard
+        family's, with ``scipy.special.ndtri`` for the normal's), without
+        importing scipy.stats (~1 s); the truncated normal through scipy.stats.
+        ``nan`` outside [0, 1]; at 0 and 1, the ends of the support.
+        """
+        f, p = self.family, self.p
+        if f == "truncated_normal":
+            return self.frozen().ppf(q)  # type: ignore[no-any-return]
+        from scipy.special import ndtri
+
+        q = np.asarray(q, dtype=float)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            if f == "normal":
+                x = ndtri(q) * p["sd"] + p["mean"]
+            elif f == "lognormal":
+                x = np.exp(p["sd_log"] * ndtri(q)) * p["median"] + 0.0
+            elif f == "uniform":
+                x = q * (p["high"] - p["low"]) + p["low"]
+            else:  # triangular
+                width = p["high"] - p["low"]
+                c = (p["mode"] - p["low"]) / width if width > 0 else 0.5
+                std = np.where(q < c, np.sqrt(c * q), 1.0 - np.sqrt((1.0 - c) * (1.0 - q)))
+                x = std * width + p["low"]
+        lo, hi = self.support()
+        x = np.where((q > 0) & (q < 1), x, np.nan)
+        return np.where(q == 0, lo, np.where(q == 1, hi, x))
 
     def from_standard_normal(self, z: np.ndarray) -> np.ndarray:
         """Values with this distribution from standard-normal ``z`` (the copula's scale).
@@ -129,7 +159,64 @@ class Distribution:
             return rng.lognormal(np.log(p["median"]), p["sd_log"], n)
         return self.ppf(np.clip(rng.random(n), 1e-15, 1 - 1e-15))
 
+    def cdf(self, x: float) -> float:
+        """``P(X ≤ x)``: closed forms (``math.erfc``) but for the truncated normal (scipy).
+
+        The closed forms spare a case file's checks scipy.stats (~1 s to import).
+        """
+        p, f = self.p, self.family
+        if f == "normal":
+            return 0.5 * math.erfc((p["mean"] - x) / (p["sd"] * _SQRT2))
+        if f == "lognormal":
+            if x <= 0.0:
+                return 0.0
+            return 0.5 * math.erfc((math.log(p["median"]) - math.log(x)) / (p["sd_log"] * _SQRT2))
+        if f == "uniform":
+            a, b = p["low"], p["high"]
+            return 0.0 if x <= a else 1.0 if x >= b else (x - a) / (b - a)
+        if f == "triangular":
+            a, c, b = p["low"], p["mode"], p["high"]
+            if x <= a:
+                return 0.0
+            if x >= b:
+                return 1.0
+            if x <= c:
+                return (x - a) ** 2 / ((b - a) * (c - a))
+            return 1.0 - (b - x) ** 2 / ((b - a) * (b - c))
+        return float(self.frozen().cdf(x))
+
+    def sf(self, x: float) -> float:
+        """``P(X > x)``, as :meth:`cdf` (each tail computed directly, not as 1 − the other)."""
+        p, f = self.p, self.family
+        if f == "normal":
+            return 0.5 * math.erfc((x - p["mean"]) / (p["sd"] * _SQRT2))
+        if f == "lognormal":
+            if x <= 0.0:
+                return 1.0
+            return 0.5 * math.erfc((math.log(x) - math.log(p["median"])) / (p["sd_log"] * _SQRT2))
+        if f == "uniform":
+            a, b = p["low"], p["high"]
+            return 1.0 if x <= a else 0.0 if x >= b else (b - x) / (b - a)
+        if f == "triangular":
+            a, c, b = p["low"], p["mode"], p["high"]
+            if x <= a:
+                return 1.0
+            if x >= b:
+                return 0.0
+            if x <= c:
+                return 1.0 - (x - a) ** 2 / ((b - a) * (c - a))
+            return (b - x) ** 2 / ((b - a) * (b - c))
+        return float(self.frozen().sf(x))
+
     def support(self) -> tuple[float, float]:
+        """The interval the draws lie in (the ends may be infinite)."""
+        p, f = self.p, self.family
+        if f == "normal":
+            return (-math.inf, math.inf)
+        if f == "lognormal":
+            return (0.0, math.inf)
+        if f in ("uniform", "triangular"):
+            return (float(p["low"]), float(p["high"]))
         return tuple(float(x) for x in self.frozen().support())  # type: ignore[return-value]
 
     def check_support(
@@ -141,14 +228,13 @@ class Distribution:
         unbounded: a negative draw has probability 1e-200. A draw outside the
         range would still be counted as an invalid sample, never used.
         """
-        frozen = self.frozen()
         limit = 1e-9
-        if gt is not None and frozen.cdf(gt) > limit:
-            raise ValueError(self._outside(f"> {gt:g}", float(frozen.cdf(gt))))
-        if ge is not None and frozen.cdf(ge) > limit:  # P(X < ge) for continuous families
-            raise ValueError(self._outside(f">= {ge:g}", float(frozen.cdf(ge))))
-        if le is not None and frozen.sf(le) > limit:
-            raise ValueError(self._outside(f"<= {le:g}", float(frozen.sf(le))))
+        if gt is not None and self.cdf(gt) > limit:
+            raise ValueError(self._outside(f"> {gt:g}", self.cdf(gt)))
+        if ge is not None and self.cdf(ge) > limit:  # P(X < ge) for continuous families
+            raise ValueError(self._outside(f">= {ge:g}", self.cdf(ge)))
+        if le is not None and self.sf(le) > limit:
+            raise ValueError(self._outside(f"<= {le:g}", self.sf(le)))
 
     def _outside(self, valid: str, probability: float) -> str:
         return (

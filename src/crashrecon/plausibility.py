@@ -97,18 +97,17 @@ class PlausibleRange:
 
     def share_outside(self, dist: Any) -> float:
         """Probability that a draw of ``dist`` falls outside this (absolute) range."""
-        frozen = dist.frozen()
         lo, hi = self.low, self.high
         if self.magnitude:
             share = 0.0
             if hi is not None:
-                share += float(frozen.cdf(-hi)) + float(frozen.sf(hi))
+                share += dist.cdf(-hi) + dist.sf(hi)
             if lo is not None and lo > 0:
-                share += float(frozen.cdf(lo)) - float(frozen.cdf(-lo))
+                share += dist.cdf(lo) - dist.cdf(-lo)
             return share
-        share = float(frozen.cdf(lo)) if lo is not None else 0.0
+        share = dist.cdf(lo) if lo is not None else 0.0
         if hi is not None:
-            share += float(frozen.sf(hi))
+            share += dist.sf(hi)
         return share
 
     def contains(self, x: float) -> bool:
