@@ -221,9 +221,11 @@ def test_forward_from_the_backward_speed_ends_where_the_path_ends(case):
             np.nan_to_num(np.sqrt(1e-14 * back.initial_speed**2) / a, posinf=np.inf) for a in decel
         )
     assert np.all(np.abs(fwd.time - back.time) <= 1e-9 * back.time + slack + 1e-12)
-    # speed_from_runout's own round trip is that forward run-out
+    # speed_from_runout's own round trip is that forward run-out, from the same start:
+    # the same numbers (once its start was sqrt(2E/M), an ulp above, which hypothesis
+    # found running on where a downgrade continued the path and the forward run stopped)
     trip = runout.speed_from_runout(m, segs, round_trip=True)
-    np.testing.assert_allclose(trip.round_trip_distance, fwd.distance, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(trip.round_trip_distance, fwd.distance)
 
 
 @settings(max_examples=500, deadline=None)

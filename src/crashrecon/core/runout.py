@@ -723,8 +723,9 @@ def speed_from_runout(
     gravity
         m/s².
     round_trip
-        Also run the forward run-out from the result's energy over the same
-        path (and its last surface continued), into ``round_trip_distance``.
+        Also run the forward run-out from the result (its speed and the yaw
+        energy, as :func:`runout_distance` does) over the same path and its
+        last surface continued, into ``round_trip_distance``.
 
     Raises
     ------
@@ -738,8 +739,11 @@ def speed_from_runout(
     speed, forward = _backward(m, segs, end_speed, yaw_rate, radius_of_gyration, gravity)
     if not round_trip:
         return speed
-    # the energy-equivalent speed sqrt(2E/M): the rotational share runs out as well
-    trip = forward_runout(np.sqrt(2.0 * speed.energy / m), forward).distance
+    # from the result's speed and yaw as runout_distance starts (the rotational share
+    # runs out as well): the same round-off, so a path whose continued surface cannot
+    # stop the body fails or passes in both alike (not by an ulp of sqrt(2E/M))
+    start = _energy_speed(speed.initial_speed, yaw_rate, radius_of_gyration)
+    trip = forward_runout(start, forward).distance
     return replace(speed, round_trip_distance=trip)
 
 
