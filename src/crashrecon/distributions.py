@@ -124,8 +124,8 @@ class Distribution:
     def from_standard_normal(self, z: np.ndarray) -> np.ndarray:
         """Values with this distribution from standard-normal ``z`` (the copula's scale).
 
-        Closed forms where they exist (normal, lognormal, uniform, triangular):
-        exact, and several times faster than ``ppf(Φ(z))`` through scipy.
+        Closed forms for the normal and the lognormal (exact); the others as
+        ``ppf(Φ(z))``, with :meth:`ppf`'s closed forms where it has them.
         """
         from scipy import special
 
@@ -134,16 +134,8 @@ class Distribution:
             return p["mean"] + p["sd"] * z
         if self.family == "lognormal":
             return p["median"] * np.exp(p["sd_log"] * z)
-        u = np.clip(special.ndtr(z), 1e-15, 1 - 1e-15)
-        if self.family == "uniform":
-            return p["low"] + (p["high"] - p["low"]) * u
-        if self.family == "triangular":
-            a, c, b = p["low"], p["mode"], p["high"]
-            fc = (c - a) / (b - a)
-            left = a + np.sqrt(u * (b - a) * (c - a))
-            right = b - np.sqrt((1 - u) * (b - a) * (b - c))
-            return np.where(u < fc, left, right)
-        return self.ppf(u)
+        # the others (uniform, triangular, truncated normal) by their quantile function
+        return self.ppf(np.clip(special.ndtr(z), 1e-15, 1 - 1e-15))
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` independent draws with NumPy's own samplers (several times faster than
